@@ -12,6 +12,12 @@ formula, only the order of floating-point operations. So the torque and the esti
     iiwa's velocity limits, random references, estimator states, measured τ_ext and null-space
     gains, for every estimator, r = 1 (m = 6) and r = 4 (m = 3, anchored basis).
 
+Since issue 8 the law has a damped form near singularities and limits on its command; the
+reference is the undamped law without limits. So (a) compares the run's states with the
+run's law stripped of its limits (the run stays above the damping threshold: σ_min(J B^-1/2)
+≥ 0.18), and (b) also asks σ_min(J B^-1/2) ≥ the damping threshold (0.1), where the
+damped law is the undamped one (`test_singularity_robust_law.py` pins that to 1e-12).
+
 A wrong term (a lost factor ½, a transposed Z#, a stale B⁻¹, a one-sided difference) moves
 these by 1e-6 or more.
 """
@@ -30,6 +36,7 @@ from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import ESTIMATORS, NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.nullspace import NullSpaceBasis
+from nsimp_drake.control.singularity import SingularityDamping, task_conditioning
 from nsimp_drake.experiments.benchmark import LawInput, record_law_inputs
 from nsimp_drake.experiments.scenario import load_scenario
 
@@ -69,9 +76,10 @@ def worst_difference(law: NullSpaceImpedanceLaw, inputs: list[LawInput]) -> dict
 
 
 def with_estimator(law: NullSpaceImpedanceLaw, estimator: str) -> NullSpaceImpedanceLaw:
-    """The same law on the same model and basis, with another estimator."""
+    """The same law on the same model and basis, with this estimator, the default singularity
+    damping and no limits."""
     return NullSpaceImpedanceLaw(law.dynamics, NullSpaceImpedanceGains(), law.m, estimator,
-                                 law.basis, law.derivative_step)
+                                 law.basis, law.derivative_step, singularity=SingularityDamping())
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +90,9 @@ def closed_loop_inputs():
     pulse = dataclasses.replace(scenario.disturbances[0], start_s=1.5)
     scenario = dataclasses.replace(scenario, disturbances=[pulse])
     inputs, controller = record_law_inputs(scenario)
-    return inputs, controller.law
+    assert controller.law.limits is not None  # the run's law enforced them
+    inputs = [dataclasses.replace(x, tau_previous=None) for x in inputs]
+    return inputs, with_estimator(controller.law, controller.law.estimator)
 
 
 def test_closed_loop_run_covers_motion_and_the_collision(closed_loop_inputs):
@@ -100,6 +110,7 @@ def test_closed_loop_run_covers_motion_and_the_collision(closed_loop_inputs):
 @pytest.mark.parametrize("estimator", ESTIMATORS)
 def test_fast_law_equals_reference_along_the_seed_benchmark(closed_loop_inputs, estimator):
     inputs, law = closed_loop_inputs
+    assert min(x.evaluate(law).sigma for x in inputs[::50]) >= 0.18  # never damped
     if estimator != law.estimator:
         law = with_estimator(law, estimator)
         rng = np.random.default_rng(1)
@@ -115,10 +126,16 @@ def sigma_min(J: np.ndarray) -> float:
 
 
 def random_input(rng: np.random.Generator, m: int, estimator: str) -> LawInput:
-    """A state away from singularities of J, a random reference, gains and estimator state."""
+    """A state away from singularities of J, a random reference, gains and estimator state.
+
+    Away means σ_min(J) ≥ 0.02 and σ_min(J B^-1/2) ≥ the damping threshold.
+    """
+    threshold = SingularityDamping().threshold
     while True:
         q = rng.uniform(LOWER, UPPER)
-        if sigma_min(DYNAMICS.jacobian(q)[:m]) >= 0.02:
+        J = DYNAMICS.jacobian(q)[:m]
+        if (sigma_min(J) >= 0.02
+                and task_conditioning(J, np.linalg.inv(DYNAMICS.mass_matrix(q))) >= threshold):
             break
     v = rng.uniform(-1.0, 1.0, q.size) * V_LIMIT
     X_WE = DYNAMICS.pose(q)
@@ -136,7 +153,8 @@ def random_input(rng: np.random.Generator, m: int, estimator: str) -> LawInput:
 def test_fast_law_equals_reference_at_random_states(m):
     """5000 states per task size (10⁴ in all), the four estimators in turn."""
     rng = np.random.default_rng(10 + m)
-    laws = {estimator: NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), 6, estimator)
+    laws = {estimator: NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), 6, estimator,
+                                             singularity=SingularityDamping())
             for estimator in ESTIMATORS}
     worst = dict.fromkeys(COMPARED, 0.0)
     refused = 0
@@ -149,7 +167,8 @@ def test_fast_law_equals_reference_at_random_states(m):
             J_anchor = DYNAMICS.jacobian(np.clip(x.q + rng.uniform(-0.3, 0.3, x.q.size),
                                                  LOWER, UPPER))[:m]
             law = NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), m, estimator,
-                                        NullSpaceBasis.anchored_at(J_anchor))
+                                        NullSpaceBasis.anchored_at(J_anchor),
+                                        singularity=SingularityDamping())
         reference = ReferenceLaw(law)
         try:
             expected = x.evaluate(reference)

@@ -10,6 +10,7 @@ from pydrake.multibody.tree import FixedOffsetFrame, Frame, ModelInstanceIndex
 
 from nsimp_drake.arms import iiwa14
 from nsimp_drake.arms.payload import PayloadConfig, add_payload
+from nsimp_drake.control.limits import JointLimits
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 """The project's `models/` folder, which holds the `nsimp_models` package."""
@@ -76,3 +77,24 @@ def make_arm_model_plant(
         add_flange_payload(plant, payload)
     plant.Finalize()
     return plant, frame_E
+
+
+def joint_limits(plant: MultibodyPlant) -> JointLimits:
+    """The joint limits of a finalized arm plant, per joint in velocity order: its position
+    limits [rad], velocity limits [rad/s] and its joint actuators' effort limits [N m]."""
+    effort = np.full(plant.num_velocities(), np.inf)
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        effort[actuator.joint().velocity_start()] = actuator.effort_limit()
+    return JointLimits(plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits(),
+                       plant.GetVelocityUpperLimits(), effort)
+
+
+def joint_names(plant: MultibodyPlant) -> list[str]:
+    """The names of a finalized arm plant's one-degree-of-freedom joints, in velocity order."""
+    names = [""] * plant.num_velocities()
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() == 1:
+            names[joint.velocity_start()] = joint.name()
+    return names

@@ -28,6 +28,7 @@ from pathlib import Path
 
 from nsimp_drake.cli.run import run_scenario_file, write_replay
 from nsimp_drake.experiments.comparison import print_tables, run_comparison
+from nsimp_drake.experiments.run_status import EXIT_CODES
 from nsimp_drake.viz.comparison_plots import plot_comparison
 from nsimp_drake.viz.inspect import add_inspect_arguments, run_inspect_from_args
 
@@ -66,6 +67,11 @@ def main(argv: list[str] | None = None) -> int:
             summary = {k: v for k, v in metrics.items() if not isinstance(v, (list, dict))}
             print(json.dumps(summary, indent=2))
             print(f"wrote {args.out}/")
+            if metrics["status"] != "completed":  # the safety monitor stopped it (issue 8)
+                print(f"nsimp-drake: {metrics['status']} at t = {metrics['status_time_s']:.3f} s: "
+                      f"{metrics['status_reason']} (the log up to then is in {args.out}/)",
+                      file=sys.stderr)
+                return EXIT_CODES[metrics["status"]]
         elif args.command == "inspect":
             return run_inspect_from_args(args)
         elif args.command == "compare":

@@ -35,7 +35,9 @@ def run_scenario_file(path: str | Path, out_dir: str | Path, duration_s: float |
     (out_dir / "scenario.yaml").write_text(yaml_dump_typed(scenario, schema=Scenario))
     log, handles = simulate(scenario, graphviz_path=out_dir / "diagram.dot" if graphviz else None)
     log.save_npz(out_dir / "log.npz")
-    metrics = compute_metrics(log, scenario.metrics_start_s)
+    # A run the monitor stopped early may end before metrics_start_s: its metrics then cover
+    # the log's last sample.
+    metrics = compute_metrics(log, min(scenario.metrics_start_s, float(log.t[-1])))
     write_metrics_json(metrics, out_dir / "metrics.json")
     plot_run(log, out_dir)
     write_replay(log, scenario, out_dir)

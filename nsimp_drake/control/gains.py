@@ -1,4 +1,5 @@
-"""Gains of the null-space impedance controller, defaulting to the seed article's table."""
+"""Gains of the null-space impedance controller, defaulting to the seed article's table, and
+the discrete-time stability check of them against the control period."""
 
 
 from dataclasses import dataclass, field, fields
@@ -75,3 +76,43 @@ class GainMatrices:
     K_q: np.ndarray
     D_q: np.ndarray
     D_nu: np.ndarray
+
+
+def check_discrete_stability(gains: NullSpaceImpedanceGains, n: int, m: int, period_s: float,
+                             estimator_integrates: bool = True,
+                             path: str = "controller.gains") -> None:
+    """Refuses gains that no closed loop sampled at `period_s` T [s] can keep stable.
+
+    With the model exact, each task axis is ë + D ė + K e = 0, and the discrete plant steps
+    it with the torque of x_k held over the step (semi-implicit Euler: v_(k+1) from x_k, then
+    q_(k+1) = q_k + T v_(k+1)). Its poles solve z² − (2 − K T² − D T) z + (1 − D T) = 0, inside
+    the unit circle iff D T < 2 and K T² + 2 D T < 4 (Jury). The estimator's error obeys
+    e_(k+1) = (1 − K_I T) e_k (forward Euler of ė = −K_I e), stable iff K_I T < 2. These are
+    necessary conditions: delay, noise and model error need margin beyond them.
+
+    Raises FieldError naming the gain, with the bound and the products D T, K T², K_I T.
+    """
+    T = period_s
+    matrices = gains.matrices(n, m, path)
+    K, D = np.diag(matrices.K_v), np.diag(matrices.D_v)
+    names = (("K_p", "D_p"), ("K_o", "D_o"))
+    for axis in range(m):
+        stiffness, damping = names[axis // 3]
+        k, d = K[axis], D[axis]
+        products = f"here D T = {d * T:.4g}, K T² = {k * T * T:.4g}"
+        if d * T >= 2.0:
+            raise FieldError(field_path(path, damping),
+                             f"< 2/T = {2.0 / T:.6g} [1/s] for a stable discrete task loop at "
+                             f"controller.period_s T = {T} s (D T < 2 and K T² + 2 D T < 4; "
+                             f"{products})", getattr(gains, damping))
+        if k * T * T + 2.0 * d * T >= 4.0:
+            raise FieldError(field_path(path, stiffness),
+                             f"< (4 − 2 D T)/T² = {(4.0 - 2.0 * d * T) / (T * T):.6g} [1/s²] for "
+                             f"a stable discrete task loop at controller.period_s T = {T} s "
+                             f"(K T² + 2 D T < 4; {products})", getattr(gains, stiffness))
+    K_I = np.diag(matrices.K_I)
+    if estimator_integrates and np.max(K_I) * T >= 2.0:
+        raise FieldError(field_path(path, "K_I"),
+                         f"< 2/T = {2.0 / T:.6g} [1/s] for a stable discrete estimator at "
+                         f"controller.period_s T = {T} s (K_I T < 2; here K_I T = "
+                         f"{np.max(K_I) * T:.4g})", gains.K_I)

@@ -13,16 +13,30 @@ One evaluation asks the model for its terms at (q, q̇) and for B and J at the t
 q ± h q̇/|q̇| of the central difference that gives Ż# and Ḃ (three context updates, plus
 2r bias terms for C Z when r > 1), and computes the basis at all three points at once.
 For r = 1, Zᵀ C Z = ½ zᵀ Ḃ z, from the Ḃ the momentum observer needs anyway.
+
+Near singular configurations (`control.singularity`): where σ = σ_min(J B^-1/2) falls below
+a threshold, J# becomes the damped J#_λ and Z the damped basis `NullSpaceBasis.damped`, at
+all three points of the central difference; above it the law is exactly the undamped one.
+With `limits` (`control.limits`), the joint-limit avoidance joins the posture torque, and the
+command is then damped near the velocity limits, saturated and rate limited.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 from pydrake.math import RigidTransform
 
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
+from nsimp_drake.control.limits import (
+    LIMIT_NAMES,
+    ControllerLimits,
+    joint_limit_torque,
+    rate_limited,
+    saturated,
+    velocity_damping_torque,
+)
 from nsimp_drake.control.model_terms import ArmModel
 from nsimp_drake.control.nullspace import (
     NullSpaceBasis,
@@ -32,6 +46,11 @@ from nsimp_drake.control.nullspace import (
     nullspace_inverse_and_inertia,
 )
 from nsimp_drake.control.orientation import orientation_error
+from nsimp_drake.control.singularity import (
+    SingularityDamping,
+    damping_squared,
+    task_conditioning,
+)
 
 ESTIMATORS = ("momentum", "measured", "off", "literal")
 """Disturbance estimators:
@@ -66,6 +85,11 @@ class ControlStep:
     nu: np.ndarray  # null-space velocity ν = Z# q̇, (r,)
     estimator_rate: np.ndarray  # time derivative of the estimator's state, (n,)
     X_WE: RigidTransform  # E's pose in the controller's model
+    sigma: float = np.inf  # σ_min(J B^-1/2), how far the task is from a singularity
+    damping_sq: float = 0.0  # λ² of the damped inverse (0 above the threshold)
+    tau_unlimited: np.ndarray | None = None  # the law's torque before the limits [N m], (n,)
+    # How much each limit of `LIMIT_NAMES` acted in this step [N m], (4,).
+    limit_activity: np.ndarray = field(default_factory=lambda: np.zeros(len(LIMIT_NAMES)))
 
 
 @dataclass(frozen=True)
@@ -92,13 +116,19 @@ class NullSpaceImpedanceLaw:
       gains: the gain table (validated here for this arm and task size).
       task_dimension: 6 for full pose, 3 for position only.
       estimator: one of `ESTIMATORS`.
-      basis: the null-space basis; required when r = n − m > 1, optional for r = 1.
+      basis: the null-space basis; required when r = n − m > 1, optional for r = 1 (its
+        reference then anchors the damped basis near singularities).
       derivative_step: step [rad] of the central difference that gives Ż# and Ḃ.
+      singularity: where the damped inverse and basis take over; None for the undamped law
+        everywhere (which raises LinAlgError where J loses rank).
+      limits: the limits the law enforces on its command; None for none.
     """
 
     def __init__(self, dynamics: ArmModel, gains: NullSpaceImpedanceGains,
                  task_dimension: int = 6, estimator: str = "momentum",
-                 basis: NullSpaceBasis | None = None, derivative_step: float = 1e-5):
+                 basis: NullSpaceBasis | None = None, derivative_step: float = 1e-5,
+                 singularity: SingularityDamping | None = None,
+                 limits: ControllerLimits | None = None):
         if estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
         self.dynamics = dynamics
@@ -122,26 +152,54 @@ class NullSpaceImpedanceLaw:
             raise ValueError(f"basis is for n={basis.n}, m={basis.m}; need n={self.n}, m={self.m}")
         self.basis = basis
         self.r = self.n - self.m
+        if singularity is not None:
+            singularity.validate()
+        self.singularity = singularity
+        self.limits = limits
+
+    def conditioning(self, J: np.ndarray, B_inverse: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(σ, λ²) at J (..., m, n) and B⁻¹ (..., n, n): σ_min(J B^-1/2) and the damping there.
+
+        Without a `singularity` setting σ is not computed (inf) and λ² is 0.
+        """
+        if self.singularity is None or self.singularity.threshold <= 0.0:
+            infinite = np.full(J.shape[:-2], np.inf)
+            return infinite, np.zeros_like(infinite)
+        sigma = task_conditioning(J, B_inverse)
+        if sigma.ndim == 0 and sigma >= self.singularity.threshold:
+            return sigma, np.zeros(())  # the common case, without the schedule's arithmetic
+        return sigma, damping_squared(sigma, self.singularity)
 
     def null_space_terms(self, q: np.ndarray, v: np.ndarray, B: np.ndarray | None = None,
-                         J: np.ndarray | None = None) -> NullSpaceTerms:
+                         J: np.ndarray | None = None, damping_sq: float | None = None
+                         ) -> NullSpaceTerms:
         """Z, Z# and Λ_ν at q [rad], and the rates Ż#, Ḃ along v = q̇ [rad/s].
 
         The rates are the central difference of `derivative_step` along v/|v|
         (`central_difference_points`): one model call gives B and J at both points, and the
         basis and Z# at all three points are one batched computation. `B` and `J` (its
-        first m rows) at q are taken from the model unless given.
+        first m rows) at q are taken from the model unless given, and so is λ² at q
+        (`conditioning`). Where λ² > 0 the basis is the damped one at all three points,
+        each with its own λ², anchored and signed as at q: the difference is then that of
+        one smooth function, which a singular configuration on a step does not break.
         """
         if B is None or J is None:
             B, J = self.dynamics.mass_matrix(q), self.dynamics.jacobian(q)[: self.m]
+        if damping_sq is None:
+            damping_sq = float(self.conditioning(J, np.linalg.inv(B))[1])
         difference = central_difference_points(q, v, self.derivative_step)
         if difference is None:
-            Z = self.basis(J)
+            Z = self.basis(J) if damping_sq == 0.0 else self.basis.damped(J, damping_sq)
             Z_sharp, Lambda = nullspace_inverse_and_inertia(Z, B)
             return NullSpaceTerms(Z, Z_sharp, Lambda, np.zeros_like(Z_sharp), np.zeros_like(B))
         points, factor = difference
         B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
-        Zs = self.basis(np.concatenate((J[None], J_points[:, : self.m])))
+        Js = np.concatenate((J[None], J_points[:, : self.m]))
+        if damping_sq == 0.0:
+            Zs = self.basis(Js)
+        else:
+            _, side_damping = self.conditioning(Js[1:], np.linalg.inv(B_points))
+            Zs = self.basis.damped(Js, np.concatenate(([damping_sq], side_damping)))
         Z_sharps, Lambdas = nullspace_inverse_and_inertia(Zs, np.concatenate((B[None], B_points)))
         return NullSpaceTerms(Zs[0], Z_sharps[0], Lambdas[0], (Z_sharps[1] - Z_sharps[2]) * factor,
                               (B_points[0] - B_points[1]) * factor)
@@ -154,12 +212,14 @@ class NullSpaceImpedanceLaw:
 
     def evaluate(self, q: np.ndarray, v: np.ndarray, reference: TaskReference,
                  estimator_state: np.ndarray, tau_ext_measured: np.ndarray | None = None,
-                 K_q: np.ndarray | None = None, D_q: np.ndarray | None = None) -> ControlStep:
+                 K_q: np.ndarray | None = None, D_q: np.ndarray | None = None,
+                 tau_previous: np.ndarray | None = None) -> ControlStep:
         """One evaluation of the law at joint state (q [rad], v = q̇ [rad/s]).
 
         `K_q` [N m/rad] and `D_q` [N m s/rad], each a matrix (n, n) or its diagonal (n,),
         override the null-space joint stiffness and damping of the gains, e.g. when a user
-        tunes them live.
+        tunes them live. `tau_previous` [N m] is the last command, for the torque-rate limit
+        (none without it).
         """
         m, d = self.m, self._diagonal
         if self.estimator in ESTIMATORS_NEEDING_TAU_EXT and tau_ext_measured is None:
@@ -176,13 +236,14 @@ class NullSpaceImpedanceLaw:
                                                          terms.X_WE.rotation())))
         e_v = reference.V_WEd[:m] - J.dot(v)
 
-        null = self.null_space_terms(q, v, B, J)
+        B_inverse = np.linalg.inv(B)
+        sigma, damping_sq = (float(x) for x in self.conditioning(J, B_inverse))
+        null = self.null_space_terms(q, v, B, J, damping_sq)
         Z, Lambda_nu, Z_sharp_dot = null.Z, null.Lambda, null.Z_sharp_dot
         nu = null.Z_sharp.dot(v)
 
         gamma = self._gamma(estimator_state, B, v)
-        B_inverse = np.linalg.inv(B)
-        J_sharp = dynamically_consistent_inverse(J, B, B_inverse)
+        J_sharp = dynamically_consistent_inverse(J, B, B_inverse, damping_sq)
         u_v = reference.A_WEd[:m] + d["D_v"] * e_v + d["K_v"] * e_t - J.dot(B_inverse.dot(gamma))
 
         CZ = None if self.r == 1 else self.dynamics.coriolis_times(q, v, Z)
@@ -190,10 +251,17 @@ class NullSpaceImpedanceLaw:
         e_nu = -nu
         # K_q e_q + D_q ė_q with e_q = q_d − q and ė_q = −q̇.
         posture = _times(K_q, reference.q_d - q) - _times(D_q, v)
+        avoidance = self._avoidance(q)
+        if avoidance is not None:
+            posture = posture + avoidance
         impedance = mu_nu.dot(e_nu) + d["D_nu"] * e_nu + Z.T.dot(posture)
         u_nu = impedance / Lambda_nu[0] if self.r == 1 else np.linalg.solve(Lambda_nu, impedance)
 
-        B_u_q = B.dot(J_sharp.dot(u_v - Jdot_v) + Z.dot(u_nu - Z_sharp_dot.dot(v)))
+        u_q = J_sharp.dot(u_v - Jdot_v) + Z.dot(u_nu - Z_sharp_dot.dot(v))
+        if damping_sq > 0.0:  # damp the motion neither the damped task nor Z controls
+            u_q = u_q - self.singularity.lost_motion_damping * (
+                v - J_sharp.dot(J.dot(v)) - Z.dot(null.Z_sharp.dot(v)))
+        B_u_q = B.dot(u_q)
         tau = B_u_q + terms.Cv + terms.g
 
         cross_term = B_inverse.dot(J.T.dot(e_v)) / d["K_gamma"]
@@ -206,8 +274,53 @@ class NullSpaceImpedanceLaw:
             rate = -d["K_I"] * gamma + tau_ext_measured + cross_term
         else:
             rate = np.zeros(self.n)
-        return ControlStep(tau=tau, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
-                           estimator_rate=rate, X_WE=terms.X_WE)
+        step = ControlStep(tau=tau, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
+                           estimator_rate=rate, X_WE=terms.X_WE, sigma=sigma,
+                           damping_sq=damping_sq)
+        if self.limits is None:
+            return step
+        avoided = 0.0
+        if avoidance is not None:  # the torque it adds, B Z Λ_ν⁻¹ Zᵀ τ_jl
+            through = Z.T.dot(avoidance)
+            through = through / Lambda_nu[0] if self.r == 1 else np.linalg.solve(Lambda_nu, through)
+            avoided = float(np.max(np.abs(B.dot(Z.dot(through)))))
+        return self._limited(step, v, tau_previous, avoided)
+
+    def _avoidance(self, q: np.ndarray) -> np.ndarray | None:
+        """τ_jl [N m] of the joint-limit avoidance, or None where it does not act."""
+        limits = self.limits
+        if limits is None or limits.margin is None:
+            return None
+        torque = joint_limit_torque(q, limits.limits.position_lower, limits.limits.position_upper,
+                                    limits.margin, limits.stiffness)
+        return torque if torque.any() else None
+
+    def _limited(self, step: ControlStep, v: np.ndarray, tau_previous: np.ndarray | None,
+                 avoided: float) -> ControlStep:
+        """`step` with its command damped near the velocity limits, saturated and rate
+        limited (`control.limits`), and the momentum observer fed that command."""
+        limits = self.limits
+        activity = np.zeros(len(LIMIT_NAMES))
+        activity[2] = avoided
+        tau = step.tau
+        if limits.velocity_onset is not None:
+            damping = velocity_damping_torque(v, limits.limits.velocity, limits.velocity_onset,
+                                              limits.velocity_damping)
+            activity[3] = np.max(np.abs(damping))
+            tau = tau + damping
+        if limits.effort is not None:
+            clipped = saturated(tau, limits.effort)
+            activity[0] = np.max(np.abs(tau - clipped))
+            tau = clipped
+        if limits.torque_step is not None and tau_previous is not None:
+            limited = rate_limited(tau, tau_previous, limits.torque_step)
+            activity[1] = np.max(np.abs(tau - limited))
+            tau = limited
+        rate = step.estimator_rate
+        if self.estimator == "momentum":  # τ + Cᵀ q̇ − g with the torque the arm gets
+            rate = rate - self._diagonal["K_I"] * (tau - step.tau)
+        return replace(step, tau=tau, tau_unlimited=step.tau, estimator_rate=rate,
+                       limit_activity=activity)
 
     def _gamma(self, estimator_state: np.ndarray, B: np.ndarray, v: np.ndarray) -> np.ndarray:
         if self.estimator == "momentum":

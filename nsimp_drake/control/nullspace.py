@@ -15,6 +15,18 @@ The basis `Z(q)` (n, r) spans the null space of `J`:
   null(J) closest to `Z_ref`; it is smooth, and full rank as long as null(J) has no
   direction orthogonal to span(Z_ref) (checked: an error says so otherwise).
   The anchor is the null space at a reference configuration.
+
+Both vanish or jump where J loses rank. Near such configurations the law uses
+`NullSpaceBasis.damped` instead: the same construction, `Z = Y (Yᵀ Y)^(-1/2)` with
+`Y = N_λ A`, on the damped projector `N_λ = I − Jᵀ (J Jᵀ + λ² I)⁻¹ J`, which is smooth in q
+for λ > 0 (its eigenvalue on a row-space direction of singular value s is λ²/(s² + λ²), 1 on
+null(J)). With λ = 0 it is the orthogonal projector, and Z is the basis above (the cross
+product's line for r = 1, the closest basis to the anchor for r > 1). As J loses rank the
+damped null space grows smoothly into the directions J no longer moves, and Z turns
+within it toward the anchor A instead of vanishing. For r = 1 the anchor is the reference
+basis (the null space at the start posture), or, if there is none or N_λ maps it to almost
+nothing, the joint axis that N_λ keeps longest; the sign follows the cross product where it
+is nonzero.
 """
 
 from __future__ import annotations
@@ -53,8 +65,8 @@ class NullSpaceBasis:
     Args:
       n: number of joints.
       m: task dimension (6 full pose, 3 position only), m < n.
-      reference_basis: for r = n − m > 1, the (n, r) anchor Z_ref (orthonormalized here);
-        ignored when r = 1.
+      reference_basis: the (n, r) anchor Z_ref (orthonormalized here): required for
+        r = n − m > 1; optional for r = 1, where only the damped basis uses it.
       min_singular_value: for r > 1, the smallest allowed singular value of Z_refᵀ N Z_ref
         (the cosine of the largest angle between null(J) and the anchor) before the basis is
         declared degenerate. Singular values move continuously, so a motion sampled finely
@@ -69,9 +81,9 @@ class NullSpaceBasis:
         self.n, self.m, self.r = n, m, n - m
         self.min_singular_value = min_singular_value
         self._reference = None
-        if self.r > 1:
-            if reference_basis is None:
-                raise ValueError(f"r = {self.r} > 1 needs a reference_basis of shape ({n}, {self.r})")
+        if self.r > 1 and reference_basis is None:
+            raise ValueError(f"r = {self.r} > 1 needs a reference_basis of shape ({n}, {self.r})")
+        if reference_basis is not None:
             reference_basis = np.asarray(reference_basis, float)
             if reference_basis.shape != (n, self.r):
                 raise ValueError(
@@ -83,14 +95,12 @@ class NullSpaceBasis:
     def anchored_at(cls, J_reference: np.ndarray) -> "NullSpaceBasis":
         """A basis anchored at the null space of `J_reference` (m, n), via its SVD."""
         m, n = J_reference.shape
-        if n - m == 1:
-            return cls(n, m)
         _, _, Vt = np.linalg.svd(J_reference)
         return cls(n, m, reference_basis=Vt[m:].T)
 
     @property
     def reference_basis(self) -> np.ndarray | None:
-        """The orthonormal anchor Z_ref (n, r) for r > 1; None for r = 1."""
+        """The orthonormal anchor Z_ref (n, r); None for r = 1 without one."""
         return self._reference
 
     def __call__(self, J: np.ndarray) -> np.ndarray:
@@ -115,19 +125,71 @@ class NullSpaceBasis:
                 f"null(J) has become orthogonal to the anchor basis (singular value {smallest:.2e}); "
                 "re-anchor the NullSpaceBasis nearer this configuration"
             )
-        inverse_sqrt = (eigenvectors * eigenvalues[..., None, :] ** -0.5) @ np.swapaxes(
-            eigenvectors, -1, -2)
-        return projected @ inverse_sqrt
+        return projected @ _inverse_sqrt(eigenvalues, eigenvectors)
+
+    def damped(self, J: np.ndarray, damping_sq) -> np.ndarray:
+        """The damped basis of the module docstring: Z (n, r) for J (m, n) and λ².
+
+        Also for a stack J (k, m, n) with λ² (k,) of nearby configurations (the points of a
+        central difference): the first one chooses the anchor and the sign, and the others
+        share that anchor and are aligned with it, so that their differences are those of
+        one smooth function. For r > 1 it raises LinAlgError where the anchor is too far,
+        as `__call__` does.
+        """
+        single = J.ndim == 2
+        Js = J[None] if single else J
+        if Js.shape[-2:] != (self.m, self.n):
+            raise ValueError(f"J must have shape ({self.m}, {self.n}), got {J.shape}")
+        damping_sq = np.broadcast_to(np.asarray(damping_sq, float), Js.shape[:1])
+        Jt = np.swapaxes(Js, -1, -2)
+        damped_JJt = Js @ Jt + damping_sq[:, None, None] * np.eye(self.m)
+        projectors = np.eye(self.n) - Jt @ np.linalg.solve(damped_JJt, Js)
+        projected = projectors @ self._damped_anchor(projectors[0])
+        eigenvalues, eigenvectors = np.linalg.eigh(np.swapaxes(projected, -1, -2) @ projected)
+        if self.r > 1 and not float(np.min(eigenvalues[..., 0])) >= self.min_singular_value:
+            raise np.linalg.LinAlgError(
+                f"the damped null space has become orthogonal to the anchor basis (singular value "
+                f"{float(np.min(eigenvalues[..., 0])):.2e}); re-anchor the NullSpaceBasis nearer "
+                "this configuration")
+        Zs = projected @ _inverse_sqrt(eigenvalues, eigenvectors)
+        if self.r == 1:
+            z = Zs[:, :, 0]
+            signs = np.where(z @ z[0] < 0.0, -1.0, 1.0)  # the others aligned with the first
+            if generalized_cross_product(Js[0]) @ z[0] < 0.0:
+                signs = -signs
+            Zs = Zs * signs[:, None, None]
+        return Zs[0] if single else Zs
+
+    def _damped_anchor(self, projector: np.ndarray) -> np.ndarray:
+        """The anchor A (n, r) of the damped basis at a configuration with this N_λ."""
+        if self.r > 1:
+            return self._reference
+        kept = (projector * projector).sum(axis=0)  # ‖N_λ e_k‖² per joint axis k
+        if self._reference is not None:
+            overlap = float(np.sum((projector @ self._reference) ** 2))
+            if overlap >= self.min_singular_value:
+                return self._reference
+        return np.eye(self.n)[:, [int(np.argmax(kept))]]
+
+
+def _inverse_sqrt(eigenvalues: np.ndarray, eigenvectors: np.ndarray) -> np.ndarray:
+    """S^(-1/2) of a symmetric positive definite S (or a stack) from its eigenpairs."""
+    return (eigenvectors * eigenvalues[..., None, :] ** -0.5) @ np.swapaxes(eigenvectors, -1, -2)
 
 
 def dynamically_consistent_inverse(J: np.ndarray, B: np.ndarray,
-                                   B_inverse: np.ndarray | None = None) -> np.ndarray:
-    """J# = B⁻¹ Jᵀ (J B⁻¹ Jᵀ)⁻¹ (n, m), the inverse that makes Z# J# = 0.
+                                   B_inverse: np.ndarray | None = None,
+                                   damping_sq: float = 0.0) -> np.ndarray:
+    """J# = B⁻¹ Jᵀ (J B⁻¹ Jᵀ + λ² I)⁻¹ (n, m); with λ² = `damping_sq` = 0 (the default) it is
+    the inverse that makes Z# J# = 0 (see `control.singularity` for the damped one).
 
     `B_inverse`, if given, is B⁻¹ already computed (it saves a solve).
     """
     Binv_Jt = np.linalg.solve(B, J.T) if B_inverse is None else B_inverse.dot(J.T)
-    return Binv_Jt.dot(np.linalg.inv(J.dot(Binv_Jt)))
+    inverse_inertia = J.dot(Binv_Jt)
+    if damping_sq > 0.0:
+        inverse_inertia = inverse_inertia + damping_sq * np.eye(J.shape[0])
+    return Binv_Jt.dot(np.linalg.inv(inverse_inertia))
 
 
 def nullspace_inverse_and_inertia(Z: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -18,8 +18,10 @@ import numpy as np
 from nsimp_drake.arms import iiwa14
 from nsimp_drake.arms.payload import PayloadConfig
 from nsimp_drake.control.cartesian_impedance import CartesianImpedanceGains
-from nsimp_drake.control.gains import NullSpaceImpedanceGains
+from nsimp_drake.control.gains import NullSpaceImpedanceGains, check_discrete_stability
 from nsimp_drake.control.law import ESTIMATORS
+from nsimp_drake.control.limits import ControllerLimitsConfig
+from nsimp_drake.control.singularity import SingularityDamping
 from nsimp_drake.validation import check_choice, check_number, check_vector
 
 __all__ = [
@@ -46,8 +48,8 @@ def joint_vector(name: str, values, n: int, *, allow_zero: bool = True) -> np.nd
     return check_vector(name, values, n, 0.0, low_open=not allow_zero, broadcast=True)
 
 
-def _check_period(path: str, value: float) -> None:
-    check_number(path, value, 0.0, 0.1, low_open=True, unit="s")
+def _check_period(path: str, value: float) -> float:
+    return check_number(path, value, 0.0, 0.1, low_open=True, unit="s")
 
 
 @dataclass
@@ -64,14 +66,23 @@ class NullSpaceImpedanceConfig:
     gains: NullSpaceImpedanceGains = field(default_factory=NullSpaceImpedanceGains)
     # The payload the controller's model knows about (none by default).
     model_payload: PayloadConfig = field(default_factory=PayloadConfig)
+    # Near singular configurations: where the damped inverse and basis take over.
+    singularity: SingularityDamping = field(default_factory=SingularityDamping)
+    # The limits the controller enforces on its own command (control.limits), from the arm's
+    # model: torque saturation and rate, joint-limit avoidance, velocity limiting.
+    limits: ControllerLimitsConfig = field(default_factory=ControllerLimitsConfig)
 
     def validate(self, n: int) -> None:
-        """Raises FieldError naming the field and its allowed range (n joints)."""
-        _check_period("controller.period_s", self.period_s)
+        """Raises FieldError naming the field and its allowed range (n joints), including
+        gains that cannot be stable at `period_s` (`check_discrete_stability`)."""
+        period = _check_period("controller.period_s", self.period_s)
         check_choice("controller.task_dimension", self.task_dimension, (3, 6))
         check_choice("controller.estimator", self.estimator, ESTIMATORS)
-        self.gains.matrices(n, self.task_dimension)
+        check_discrete_stability(self.gains, n, self.task_dimension, period,
+                                 estimator_integrates=self.estimator != "off")
         self.model_payload.validate("controller.model_payload")
+        self.singularity.validate("controller.singularity")
+        self.limits.validate(n, "controller.limits")
 
 
 @dataclass

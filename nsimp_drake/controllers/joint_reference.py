@@ -30,6 +30,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from nsimp_drake.arms.dynamics import ArmDynamics
+from nsimp_drake.arms.model_file import joint_names
 from nsimp_drake.control.model_terms import linear_first
 from nsimp_drake.control.orientation import orientation_error
 from nsimp_drake.controllers.configs import JointReferenceConfig
@@ -174,9 +175,7 @@ def _check_limits(dynamics: ArmDynamics, times: np.ndarray, q_knots: np.ndarray)
     if not np.any(outside):
         return
     k, i = np.argwhere(outside)[np.argmin(np.argwhere(outside)[:, 0])]
-    names = {plant.get_joint(index).position_start(): plant.get_joint(index).name()
-             for index in plant.GetJointIndices() if plant.get_joint(index).num_positions() == 1}
-    name = names.get(int(i), f"#{i}")
+    name = joint_names(plant)[int(i)] or f"#{i}"
     raise ValueError(
         f"the joint reference leaves the limits of joint {i} ({name}) at t = {times[k]:.3f} s: "
         f"q = {q_knots[k, i]:.4f} rad, limits [{lower[i]:.4f}, {upper[i]:.4f}] rad"

@@ -11,6 +11,7 @@ from nsimp_drake.control.law import (
     NullSpaceImpedanceLaw,
     TaskReference,
 )
+from nsimp_drake.control.limits import LIMIT_NAMES
 from nsimp_drake.control.model_terms import linear_first
 from nsimp_drake.controllers.control_step_system import ControlStepSystem
 from nsimp_drake.validation import check_vector
@@ -22,7 +23,9 @@ class NullSpaceImpedanceController(ControlStepSystem):
     The controller owns its model (inside `law`), which may differ from the simulated
     plant. Its estimator state advances once per `period_s`; the torque is computed
     from the current inputs and that state, so with a plant stepping at the same
-    period it acts with no added delay.
+    period it acts with no added delay. A second discrete state holds the last command,
+    for the law's torque-rate limit; it is NaN until the first update, so the first
+    command is not rate limited (the arm starts from rest holding itself up).
 
     .. pydrake_system::
 
@@ -40,6 +43,8 @@ class NullSpaceImpedanceController(ControlStepSystem):
         - e_t
         - e_v
         - nu
+        - limit_activity
+        - sigma
         - p_WE
 
     Ports: `estimated_state` is [q; q̇] (2n) [rad, rad/s]; `X_WE_desired` an abstract
@@ -47,7 +52,9 @@ class NullSpaceImpedanceController(ControlStepSystem):
     in W; `q_desired` the preferred posture (n) [rad]; `tau_external_measured` (n) [N m]
     is read only by the `measured` and `literal` estimators. Outputs: `tau` [N m], the
     estimate `gamma` [N m], the task errors `e_t` [m; rad] and `e_v` [m/s; rad/s] (linear
-    first, size m), the null-space velocity `nu` (r), and `p_WE` [m] in the model.
+    first, size m), the null-space velocity `nu` (r), `limit_activity` (4) [N m], how much
+    each limit of `control.limits.LIMIT_NAMES` acted in this step, `sigma` (1), σ_min(J B^-1/2)
+    (`control.singularity`; inf without the damping), and `p_WE` [m] in the model.
 
     Parameters: the diagonals of K_q and D_q (see `set_nullspace_gains`).
     """
@@ -64,12 +71,18 @@ class NullSpaceImpedanceController(ControlStepSystem):
         self._K_q_index = self.DeclareNumericParameter(BasicVector(np.diag(law.gains.K_q)))
         self._D_q_index = self.DeclareNumericParameter(BasicVector(np.diag(law.gains.D_q)))
         self._estimator_state = self.DeclareDiscreteState(n)
+        # NaN until the first update: the first command is not rate limited.
+        self._previous_tau = self.DeclareDiscreteState(np.full(n, np.nan))
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._UpdateEstimator)
         self.DeclareInitializationDiscreteUpdateEvent(self._InitializeEstimator)
 
         self._declare_step(self._CalcStep, {self.all_input_ports_ticket(), self.xd_ticket(),
                                             self.all_parameters_ticket()})
-        self._declare_step_outputs({"tau": n, "gamma": n, "e_t": m, "e_v": m, "nu": r})
+        self._declare_step_outputs({"tau": n, "gamma": n, "e_t": m, "e_v": m, "nu": r,
+                                    "limit_activity": len(LIMIT_NAMES)})
+        self.DeclareVectorOutputPort(
+            "sigma", 1, lambda context, out: out.SetAtIndex(0, self._step(context).sigma),
+            prerequisites_of_calc={self._step_cache.ticket()})
 
     def _CalcStep(self, context) -> ControlStep:
         q, v = self._joint_state(context)
@@ -86,10 +99,12 @@ class NullSpaceImpedanceController(ControlStepSystem):
                     f"estimator {self.law.estimator!r} needs the tau_external_measured input port connected"
                 )
             tau_ext = self._tau_ext_port.Eval(context)
+        tau_previous = context.get_discrete_state(self._previous_tau).value()
         return self.law.evaluate(
-            q, v, reference, context.get_discrete_state_vector().value(), tau_ext,
+            q, v, reference, context.get_discrete_state(self._estimator_state).value(), tau_ext,
             K_q=context.get_numeric_parameter(self._K_q_index).value(),
             D_q=context.get_numeric_parameter(self._D_q_index).value(),
+            tau_previous=tau_previous if np.all(np.isfinite(tau_previous)) else None,
         )
 
     def set_nullspace_gains(self, context, K_q: np.ndarray, D_q: np.ndarray) -> None:
@@ -104,9 +119,13 @@ class NullSpaceImpedanceController(ControlStepSystem):
         context.get_mutable_numeric_parameter(self._D_q_index).SetFromVector(D_q)
 
     def _UpdateEstimator(self, context, discrete_state) -> None:
-        s = context.get_discrete_state_vector().value()
-        discrete_state.set_value(s + self.period_s * self._step(context).estimator_rate)
+        step = self._step(context)
+        s = context.get_discrete_state(self._estimator_state).value()
+        discrete_state.get_mutable_vector(self._estimator_state).SetFromVector(
+            s + self.period_s * step.estimator_rate)
+        discrete_state.get_mutable_vector(self._previous_tau).SetFromVector(step.tau)
 
     def _InitializeEstimator(self, context, discrete_state) -> None:
         q, v = self._joint_state(context)
-        discrete_state.set_value(self.law.initial_estimator_state(q, v))
+        discrete_state.get_mutable_vector(self._estimator_state).SetFromVector(
+            self.law.initial_estimator_state(q, v))

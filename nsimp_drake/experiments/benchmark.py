@@ -73,11 +73,13 @@ class LawInput:
     tau_ext_measured: np.ndarray | None
     K_q: np.ndarray | None
     D_q: np.ndarray | None
+    tau_previous: np.ndarray | None = None  # the last command, for the torque-rate limit
 
     def evaluate(self, law: NullSpaceImpedanceLaw):
-        """`law.evaluate` on these arguments."""
+        """`law.evaluate` on these arguments (`tau_previous` only when there is one)."""
+        previous = {} if self.tau_previous is None else {"tau_previous": self.tau_previous}
         return law.evaluate(self.q, self.v, self.reference, self.estimator_state,
-                            self.tau_ext_measured, K_q=self.K_q, D_q=self.D_q)
+                            self.tau_ext_measured, K_q=self.K_q, D_q=self.D_q, **previous)
 
 
 def record_law_inputs(scenario: Scenario, every: int = 1
@@ -95,7 +97,7 @@ def record_law_inputs(scenario: Scenario, every: int = 1
     recorded = []
 
     def recording_evaluate(q, v, reference, estimator_state, tau_ext_measured=None, K_q=None,
-                           D_q=None):
+                           D_q=None, tau_previous=None):
         def copy(x):
             return None if x is None else np.array(x, float)
         # One evaluation per tick (the cache serves the update and the outputs).
@@ -104,8 +106,9 @@ def record_law_inputs(scenario: Scenario, every: int = 1
         kept = TaskReference(RigidTransform(reference.X_WEd), copy(reference.V_WEd),
                              copy(reference.A_WEd), copy(reference.q_d))
         recorded.append(LawInput(t, copy(q), copy(v), kept, copy(estimator_state),
-                                 copy(tau_ext_measured), copy(K_q), copy(D_q)))
-        return evaluate(q, v, reference, estimator_state, tau_ext_measured, K_q=K_q, D_q=D_q)
+                                 copy(tau_ext_measured), copy(K_q), copy(D_q), copy(tau_previous)))
+        return evaluate(q, v, reference, estimator_state, tau_ext_measured, K_q=K_q, D_q=D_q,
+                        tau_previous=tau_previous)
 
     law.evaluate = recording_evaluate  # shadows the method on this instance only
     try:
@@ -147,7 +150,9 @@ def _time_leaf(controller: NullSpaceImpedanceController, inputs: list[LawInput],
         ports["q_desired"].FixValue(context, x.reference.q_d)
         if x.tau_ext_measured is not None:
             ports["tau_external_measured"].FixValue(context, x.tau_ext_measured)
-        context.SetDiscreteState(x.estimator_state)
+        context.SetDiscreteState(0, x.estimator_state)
+        if x.tau_previous is not None:
+            context.SetDiscreteState(1, x.tau_previous)
         start = now()
         tau.Eval(context)
         controller.EvalUniquePeriodicDiscreteUpdate(context)

@@ -27,6 +27,8 @@ from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import (
     add_end_effector_frame,
     add_flange_payload,
+    joint_limits,
+    joint_names,
     make_arm_model_plant,
 )
 from nsimp_drake.control.law import NullSpaceImpedanceLaw
@@ -38,6 +40,7 @@ from nsimp_drake.controllers.configs import (
     CartesianImpedanceConfig,
     JointInverseDynamicsConfig,
     JointPidConfig,
+    JointReferenceConfig,
     NullSpaceImpedanceConfig,
     task_dimension,
 )
@@ -49,17 +52,19 @@ from nsimp_drake.controllers.joint_reference import JointReference, make_joint_r
 from nsimp_drake.controllers.null_space_impedance_controller import (
     NullSpaceImpedanceController,
 )
+from nsimp_drake.controllers.safety_monitor import SafetyMonitor
 from nsimp_drake.experiments.scenario import Scenario
 from nsimp_drake.plant.effects_wiring import EffectHandles, apply_plant_effects
 from nsimp_drake.plant.external_force_disturbance import ExternalForceDisturbance
 from nsimp_drake.plant.external_torque_sensor import ExternalTorqueSensor
 from nsimp_drake.plant.mass_perturbation import add_arm_with_perturbed_masses
 from nsimp_drake.tasks.pose_trajectory_source import PoseTrajectorySource
-from nsimp_drake.tasks.reachability import check_poses_reachable
+from nsimp_drake.tasks.reachability import check_poses_reachable, check_sampled_path
 from nsimp_drake.tasks.trajectories import make_trajectory
+from nsimp_drake.validation import FieldError
 
 # Outputs logged when the controller has them; errors and ν are recomputed from the true state.
-LOGGED_CONTROLLER_OUTPUTS = ("tau", "gamma")
+LOGGED_CONTROLLER_OUTPUTS = ("tau", "gamma", "limit_activity")
 _JOINT_REFERENCES: dict[str, JointReference] = {}
 
 
@@ -76,6 +81,7 @@ class DiagramHandles:
     loggers: dict[str, VectorLogSink]
     effects: EffectHandles
     q0: np.ndarray
+    monitor: SafetyMonitor | None = None  # None when the scenario turns it off
 
 
 def add_simulated_arm(plant: MultibodyPlant, scenario: Scenario) -> Frame:
@@ -105,7 +111,9 @@ def make_controller(scenario: Scenario, q0: np.ndarray, trajectory=None) -> Syst
     if isinstance(config, NullSpaceImpedanceConfig):
         m = config.task_dimension
         basis = NullSpaceBasis.anchored_at(dynamics.jacobian(q0)[:m])
-        law = NullSpaceImpedanceLaw(dynamics, config.gains, m, config.estimator, basis)
+        limits = config.limits.resolve(joint_limits(model_plant), config.period_s)
+        law = NullSpaceImpedanceLaw(dynamics, config.gains, m, config.estimator, basis,
+                                    singularity=config.singularity, limits=limits)
         return NullSpaceImpedanceController(law, config.period_s)
     if isinstance(config, CartesianImpedanceConfig):
         return CartesianImpedanceController.from_config(config, dynamics)
@@ -131,6 +139,37 @@ def joint_reference(scenario: Scenario, dynamics: ArmDynamics, q0: np.ndarray, t
             trajectory, dynamics, q0, scenario.preferred_posture(), scenario.controller.reference,
             end_time=scenario.duration_s)
     return _JOINT_REFERENCES[key]
+
+
+def check_path(scenario: Scenario, plant_dynamics: ArmDynamics, trajectory, q0: np.ndarray,
+               waypoint_solutions: list[np.ndarray]) -> None:
+    """Refuses (FieldError) a path that comes within `scenario.checks.singularity_margin` of a
+    singular configuration or exceeds the joint velocity limits (`check_sampled_path`).
+
+    A moving path is sampled by differential IK from q0 at `checks.sample_period_s` (the
+    baselines' joint reference, its posture pull toward q_d included) until it ends or the
+    run does; a held pose is its IK solution (`waypoint_solutions`).
+    """
+    checks = scenario.checks
+    checks.validate()
+    m = task_dimension(scenario.controller)
+    if not hasattr(trajectory, "end_time"):
+        q = np.array(waypoint_solutions)
+        poses = trajectory.waypoint_poses()
+        check_sampled_path(plant_dynamics, poses.__getitem__, np.zeros(len(q)), q,
+                           np.zeros_like(q), m, checks)
+        return
+    end_time = min(scenario.duration_s, trajectory.end_time())
+    try:
+        path = make_joint_reference(trajectory, plant_dynamics, q0, scenario.preferred_posture(),
+                                    JointReferenceConfig(step_s=checks.sample_period_s),
+                                    end_time=max(end_time, checks.sample_period_s))
+    except ValueError as error:
+        raise FieldError("trajectory", "a path the arm can follow within its joint position "
+                         f"limits (differential IK every {checks.sample_period_s} s)", str(error)
+                         ) from error
+    check_sampled_path(plant_dynamics, lambda k: trajectory.sample(path.times[k]).X_WE(),
+                       path.times, path.q_knots, path.v_knots, m, checks)
 
 
 def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
@@ -168,8 +207,10 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
     source = (PoseTrajectorySource(make_trajectory(scenario.trajectory, X_WE0))
               if trajectory_source is None else trajectory_source(X_WE0))
     trajectory = source.trajectory()
-    check_poses_reachable(plant_dynamics.plant, plant_dynamics.frame_E,
-                          trajectory.waypoint_poses(), q0)
+    solutions = check_poses_reachable(plant_dynamics.plant, plant_dynamics.frame_E,
+                                      trajectory.waypoint_poses(), q0)
+    if trajectory_source is None:  # a path known in advance (not a target moved live)
+        check_path(scenario, plant_dynamics, trajectory, q0, solutions)
     source = builder.AddNamedSystem("trajectory", source)
     posture = builder.AddNamedSystem("posture", ConstantVectorSource(scenario.preferred_posture()))
     controller = builder.AddNamedSystem("controller", make_controller(scenario, q0, trajectory))
@@ -224,10 +265,26 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
 
+    monitor = None
+    if scenario.monitor.enabled:
+        monitor = builder.AddNamedSystem("safety_monitor", make_safety_monitor(scenario, plant_dynamics))
+        builder.Connect(state, monitor.GetInputPort("state"))
+        builder.Connect(controller.GetOutputPort("tau"), monitor.GetInputPort("tau"))
+        builder.Connect(source.GetOutputPort("X_WE_desired"), monitor.GetInputPort("X_WE_desired"))
+        builder.Connect(disturbance.GetOutputPort("tau_ext"), monitor.GetInputPort("tau_external"))
+
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
                                        MeshcatVisualizerParams(role=Role.kIllustration))
     diagram = builder.Build()
     diagram.set_name(scenario.name)
     return diagram, DiagramHandles(plant, frame_E, plant_dynamics, controller, source, disturbance,
-                                   loggers, effects, q0)
+                                   loggers, effects, q0, monitor)
+
+
+def make_safety_monitor(scenario: Scenario, plant_dynamics: ArmDynamics) -> SafetyMonitor:
+    """The scenario's safety monitor, on the simulated arm's own limits (its model's, even when
+    the plant's torque limits are off) and the scenario's bounds."""
+    plant = plant_dynamics.plant
+    bounds = scenario.monitor.bounds(joint_limits(plant))
+    return SafetyMonitor(plant_dynamics, bounds, scenario.controller.period_s, joint_names(plant))

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from nsimp_drake.control.limits import LIMIT_NAMES
 from nsimp_drake.experiments.run_log import DisturbanceWindow, RunLog
 
 __all__ = [
@@ -272,6 +273,18 @@ def max_joint_torque_Nm(log: RunLog) -> float:
     return float(np.max(np.abs(log.tau)))
 
 
+LIMIT_ACTIVITY_FLOOR_NM = 1e-9  # A limit "acted" in a step if it moved the command by more.
+
+
+def limits(log: RunLog) -> dict[str, dict[str, float]] | None:
+    """What each of the controller's own limits did: for `torque_saturation`, `torque_rate`, `joint_limit_avoidance` and `velocity_damping`, `steps` (the control steps in which it moved the command by more than 1e-9 N m) and `largest_Nm` (the most it did in one step, on any joint: the largest clip for saturation and rate, the largest torque added for avoidance, through the null space, and for velocity damping) [N m]; None for a controller without them."""
+    if log.limit_activity is None:
+        return None
+    return {name: {"steps": int(np.count_nonzero(column > LIMIT_ACTIVITY_FLOOR_NM)),
+                   "largest_Nm": float(np.max(column))}
+            for name, column in zip(LIMIT_NAMES, log.limit_activity.T, strict=True)}
+
+
 # Key → the function whose docstring defines it (in the order of compute_metrics' output).
 _METRIC_FUNCTIONS: dict[str, Callable[..., Any]] = {
     "rms_position_error_m": rms_position_error_m,
@@ -287,6 +300,7 @@ _METRIC_FUNCTIONS: dict[str, Callable[..., Any]] = {
     "saturation_count": saturation_count,
     "steady_offset_m": steady_offset_m,
     "min_joint_limit_margin_rad": min_joint_limit_margin_rad,
+    "limits": limits,
     "disturbances": disturbance_details,
 }
 
@@ -337,6 +351,7 @@ def compute_metrics(log: RunLog, metrics_start_s: float = 1.0) -> dict[str, Any]
         "saturation_count": saturation_count(log),
         "steady_offset_m": steady_offset_m(log),
         "min_joint_limit_margin_rad": min_joint_limit_margin_rad(log),
+        "limits": limits(log),
         "disturbances": details,
     }
 

@@ -74,6 +74,9 @@ class RunLog:
     position_limits: np.ndarray | None = None
     # How the run ended: completed, or tripped / failed / interrupted with the log up to then.
     status: RunStatus = field(default_factory=RunStatus)
+    # (N, 4) how much each of the controller's own limits acted per step [N m], in the order
+    # of control.limits.LIMIT_NAMES; None for a controller without them.
+    limit_activity: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.scenario_name = str(self.scenario_name)
@@ -98,6 +101,8 @@ class RunLog:
             DisturbanceWindow(str(d.name), float(d.start_s), float(d.end_s)) for d in self.disturbances
         ]
         self.wall_time_s = float(self.wall_time_s)
+        if self.limit_activity is not None:
+            self.limit_activity = np.asarray(self.limit_activity, dtype=np.float64)
         self.validate()
 
     # ------------------------------------------------------------------ sizes
@@ -173,6 +178,9 @@ class RunLog:
             actual = getattr(self, name).shape
             if actual != shape:
                 raise ValueError(f"RunLog.{name} has shape {actual}, expected {meaning[name]} = {shape}")
+        if self.limit_activity is not None and self.limit_activity.shape != (N, 4):
+            raise ValueError(f"RunLog.limit_activity has shape {self.limit_activity.shape}, "
+                             f"expected (N, 4) = ({N}, 4)")
         for i, d in enumerate(self.disturbances):
             if not (np.isfinite(d.start_s) and np.isfinite(d.end_s)) or d.end_s < d.start_s:
                 raise ValueError(
@@ -218,6 +226,8 @@ class RunLog:
         arrays["status"] = np.array([status.state, status.reason, status.joint or "",
                                      status.signal or ""], dtype=np.str_)
         arrays["status_time_s"] = np.array(np.nan if status.time_s is None else status.time_s)
+        if self.limit_activity is not None:
+            arrays["limit_activity"] = self.limit_activity
         with open(path, "wb") as f:
             np.savez_compressed(f, **arrays)
         return path
@@ -245,6 +255,7 @@ class RunLog:
                                    joint or None, signal or None)
             return cls(
                 status=status,
+                limit_activity=data["limit_activity"] if "limit_activity" in data else None,
                 scenario_name=str(data["scenario_name"][()]),
                 disturbances=disturbances,
                 wall_time_s=float(data["wall_time_s"][()]),

@@ -16,6 +16,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from nsimp_drake.arms import iiwa14
 from nsimp_drake.arms.payload import PayloadConfig
+from nsimp_drake.control.safety import SafetyMonitorConfig
 from nsimp_drake.controllers.configs import (
     ControllerConfig,
     NullSpaceImpedanceConfig,
@@ -24,6 +25,7 @@ from nsimp_drake.controllers.configs import (
 from nsimp_drake.plant.disturbances import ForcePulse, JointTorque, NullSpaceTorque
 from nsimp_drake.plant.effects_config import PlantEffectsConfig
 from nsimp_drake.tasks.hold_pose import HoldPoseConfig
+from nsimp_drake.tasks.reachability import PathChecksConfig
 from nsimp_drake.tasks.trajectories import WaypointTrajectoryConfig
 from nsimp_drake.validation import FieldError, check_number, check_vector, field_path
 
@@ -71,6 +73,12 @@ class Scenario:
     disturbances: list[Union[ForcePulse, NullSpaceTorque, JointTorque]] = field(default_factory=list)
     # Drake's simulator settings (the plant is discrete, so integration settings barely matter).
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    # The safety monitor, on by default: it stops the run at the first step that breaks a
+    # bound (a NaN, a limit of the arm, the task error, the external torque).
+    monitor: SafetyMonitorConfig = field(default_factory=SafetyMonitorConfig)
+    # The checks of the path before simulating: a margin from singular configurations and
+    # joint speeds within the velocity limits, along the sampled path.
+    checks: PathChecksConfig = field(default_factory=PathChecksConfig)
 
     def preferred_posture(self) -> np.ndarray:
         """q_d [rad]: `q_desired`, or q0 when it is empty."""
@@ -110,6 +118,8 @@ class Scenario:
         for i, disturbance in enumerate(self.disturbances):
             disturbance.validate(field_path("disturbances", i))
         check_number("simulator.target_realtime_rate", self.simulator.target_realtime_rate, 0.0)
+        self.monitor.validate(n)
+        self.checks.validate()
 
 
 def load_scenario(path: str | Path, overrides: str | None = None) -> Scenario:

@@ -14,6 +14,7 @@ from nsimp_drake.control.nullspace import NullSpaceBasis, nullspace_inverse
 from nsimp_drake.control.orientation import orientation_error
 from nsimp_drake.experiments.diagram import DiagramHandles, make_diagram
 from nsimp_drake.experiments.run_log import DisturbanceWindow, RunLog
+from nsimp_drake.experiments.run_status import RunStatus
 from nsimp_drake.experiments.scenario import Scenario, task_dimension
 from nsimp_drake.plant.measurement_noise import seed_noise
 
@@ -40,7 +41,21 @@ def simulate(scenario: Scenario, meshcat: Meshcat | None = None, graphviz_path: 
     wall_time = time.perf_counter() - wall_start
     if meshcat is not None:
         meshcat.StopRecording()
-    return collect_log(scenario, handles, diagram, context, wall_time), handles
+    return collect_log(scenario, handles, diagram, context, wall_time, run_status(handles, context)
+                       ), handles
+
+
+def run_status(handles: DiagramHandles, context) -> RunStatus:
+    """`tripped` with the monitor's reason, time and joint if it stopped the run, else
+    `completed` (the root `context` after the run)."""
+    monitor = handles.monitor
+    if monitor is None:
+        return RunStatus()
+    latched = monitor.trip(monitor.GetMyContextFromRoot(context))
+    if latched is None:
+        return RunStatus()
+    trip, time_s = latched
+    return RunStatus("tripped", monitor.describe(trip), time_s, monitor.joint_name(trip.joint))
 
 
 def make_simulator(scenario: Scenario, diagram, handles: DiagramHandles) -> Simulator:
@@ -53,8 +68,8 @@ def make_simulator(scenario: Scenario, diagram, handles: DiagramHandles) -> Simu
     return simulator
 
 
-def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, wall_time_s: float
-                ) -> RunLog:
+def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, wall_time_s: float,
+                status: RunStatus | None = None) -> RunLog:
     """Reads the loggers of a simulated diagram into a RunLog.
 
     Task errors and the null-space velocity ν are recomputed from the true plant state
@@ -100,4 +115,5 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
         effort_limits=handles.effects.effort_limits,
         position_limits=np.vstack((handles.plant.GetPositionLowerLimits(),
                                    handles.plant.GetPositionUpperLimits())),
+        limit_activity=data.get("limit_activity"), status=status or RunStatus(),
     )

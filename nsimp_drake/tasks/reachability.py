@@ -1,6 +1,16 @@
-"""Checks that the poses a scenario asks for are reachable, before simulating them."""
+"""Checks that the path a scenario asks for can be followed, before simulating it.
 
-from __future__ import annotations
+- Every waypoint pose is reachable within the joint limits (`check_poses_reachable`, by IK).
+- The sampled path keeps a margin from singular configurations, and its joint speeds stay
+  within the velocity limits (`check_sampled_path`). The joint motion is the path resolved
+  by differential IK at the checks' sample period (the baselines' joint reference, made
+  by the diagram builder), so the check sees the path between the waypoints too. The
+  singularity measure is the one the controller's damping uses, σ_min(J B^-1/2)
+  (`control.singularity`): a path that dips below the margin would make the hand lag.
+"""
+
+# No `from __future__ import annotations`: yaml_load_typed reads real annotation types.
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -8,6 +18,38 @@ from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.solvers import Solve
+
+from nsimp_drake.arms.dynamics import ArmDynamics
+from nsimp_drake.arms.model_file import joint_names
+from nsimp_drake.control.singularity import task_conditioning
+from nsimp_drake.validation import FieldError, check_flag, check_number, field_path
+
+__all__ = ["PathChecksConfig", "check_poses_reachable", "check_sampled_path", "solve_pose_ik"]
+
+
+@dataclass
+class PathChecksConfig:
+    """The checks of the path before simulating it (module docstring), all on by default."""
+
+    # The smallest σ_min(J B^-1/2) allowed along the sampled path, the singularity measure of
+    # the controller's damping (controller.singularity.threshold has the same default); 0
+    # turns the check off (e.g. to watch the damped law at a singularity).
+    singularity_margin: float = 0.1
+    # Refuse a path whose joint speeds exceed the arm's velocity limits.
+    joint_velocities: bool = True
+    # The fraction of each velocity limit the path may use, in (0, 1].
+    joint_velocity_fraction: float = 1.0
+    # The step of the differential IK that samples the path's joint motion [s], in (0, 0.01].
+    sample_period_s: float = 0.01
+
+    def validate(self, path: str = "checks") -> None:
+        """Raises FieldError naming the field and its allowed range."""
+        check_number(field_path(path, "singularity_margin"), self.singularity_margin, 0.0)
+        check_flag(field_path(path, "joint_velocities"), self.joint_velocities)
+        check_number(field_path(path, "joint_velocity_fraction"), self.joint_velocity_fraction,
+                     0.0, 1.0, low_open=True)
+        check_number(field_path(path, "sample_period_s"), self.sample_period_s, 0.0, 0.01,
+                     low_open=True, unit="s")
 
 
 def solve_pose_ik(plant: MultibodyPlant, frame_E: Frame, X_WEd: RigidTransform, q_guess: np.ndarray,
@@ -44,3 +86,42 @@ def check_poses_reachable(plant: MultibodyPlant, frame_E: Frame, poses: list[Rig
         solutions.append(q)
         q_guess = q
     return solutions
+
+
+def check_sampled_path(dynamics: ArmDynamics, poses, times: np.ndarray, q: np.ndarray,
+                       v: np.ndarray, m: int, config: PathChecksConfig,
+                       field_name: str = "trajectory") -> None:
+    """Refuses, with a FieldError naming `field_name`, a sampled joint path that comes within
+    `config.singularity_margin` of a singular configuration or exceeds the velocity limits.
+
+    `times` (K,) [s], `q` (K, n) [rad] and `v` (K, n) [rad/s] sample the joint motion that
+    follows the path; `poses(k)` is the desired pose of E at sample k (for the message);
+    `m` is the task size (6 pose, 3 position). The message names the time, the pose, the
+    joint and the margin.
+    """
+    config.validate()
+    if config.singularity_margin > 0.0:
+        B = np.array([dynamics.mass_matrix(x) for x in q])
+        J = np.array([dynamics.jacobian(x)[:m] for x in q])
+        sigma = task_conditioning(J, np.linalg.inv(B))
+        k = int(np.argmin(sigma))
+        if sigma[k] < config.singularity_margin:
+            raise FieldError(
+                field_name,
+                f"a path that keeps σ_min(J B^-1/2) >= checks.singularity_margin = "
+                f"{config.singularity_margin:g} away from singular configurations (0 turns the "
+                f"check off); it comes within the margin at t = {times[k]:.3f} s, p_WE = "
+                f"{np.round(poses(k).translation(), 4).tolist()} m, q = "
+                f"{np.round(q[k], 3).tolist()} rad, where σ_min", float(np.round(sigma[k], 5)))
+    if config.joint_velocities:
+        limits = dynamics.plant.GetVelocityUpperLimits()
+        fraction = np.abs(v) / limits
+        k, i = np.unravel_index(int(np.argmax(fraction)), fraction.shape)
+        if fraction[k, i] > config.joint_velocity_fraction:
+            raise FieldError(
+                field_name,
+                f"a path whose joint speeds stay within {config.joint_velocity_fraction:g} of "
+                f"the arm's velocity limits (checks.joint_velocity_fraction); {joint_names(dynamics.plant)[i]} "
+                f"reaches {abs(v[k, i]):.4g} rad/s against its limit {limits[i]:.4g} rad/s at "
+                f"t = {times[k]:.3f} s, p_WE = {np.round(poses(k).translation(), 4).tolist()} m, "
+                "a fraction of its limit of", float(np.round(fraction[k, i], 4)))

@@ -1,0 +1,76 @@
+"""How close the task is to a singular configuration, and the damping that keeps the law bounded.
+
+Measure. σ = σ_min(J B^-1/2), the smallest singular value of the mass-weighted task
+Jacobian. Its square is the smallest eigenvalue of Λ⁻¹ = J B⁻¹ Jᵀ, the inverse task-space
+inertia that the dynamically consistent inverse inverts, so σ is what decides how large
+J# = B⁻¹ Jᵀ Λ gets: ‖B^1/2 J#‖ = 1/σ. It costs one m×m symmetric eigenvalue problem.
+(J B^-1/2 mixes units, m/(rad √(kg m²)) for the position rows and 1/√(kg m²) for the
+orientation rows, as Λ does; the threshold below is a number in those units.)
+
+Damping. Below a threshold σ₀ the inverse is damped (`nullspace.dynamically_consistent_inverse`
+with `damping_sq`),
+
+    J#_λ = B⁻¹ Jᵀ (J B⁻¹ Jᵀ + λ² I)⁻¹,   λ²(σ) = λ_max² exp(−x² / (1 − x²)),  x = σ/σ₀ < 1,
+
+and λ = 0 for σ ≥ σ₀. The schedule is C^∞ (every derivative vanishes at σ₀, so the law
+has no kink where the damping starts), equals λ_max² at σ = 0, and is below 1e-16 λ_max²
+for x > 0.986: above the threshold the law is exactly the undamped one. Along each
+mass-weighted singular direction with singular value s the inverse's gain is
+s/(s² + λ²) ≤ 1/(2λ), so the torque stays bounded as s → 0, where the undamped 1/s is not.
+"""
+
+# No `from __future__ import annotations`: yaml_load_typed reads real annotation types.
+from dataclasses import dataclass
+
+import numpy as np
+
+from nsimp_drake.validation import check_number, field_path
+
+__all__ = ["SingularityDamping", "damping_squared", "task_conditioning"]
+
+
+@dataclass
+class SingularityDamping:
+    """Where the damped inverse takes over, and how much it damps (module docstring)."""
+
+    # σ₀: the damping acts where σ_min(J B^-1/2) is below this [units of J B^-1/2, see the
+    # module docstring]; 0 turns it off (the undamped law everywhere). The iiwa's default
+    # posture has σ ≈ 0.24, the seed benchmark's path stays above 0.18; the elbow at
+    # q4 = 0.2 rad from straight has 0.055.
+    threshold: float = 0.1
+    # λ_max, the damping at σ = 0 [same units]; it bounds the inverse's gain by 1/(2 λ).
+    max_damping: float = 0.1
+    # d_lost, the rate at which the law damps the joint motion that neither the damped task
+    # nor the null-space basis controls, P q̇ with P = I − J#_λ J − Z Z# [1/s], >= 0 (P = 0
+    # above the threshold). Without it the elbow coasts through a stretched singularity.
+    lost_motion_damping: float = 30.0
+
+    def validate(self, path: str = "controller.singularity") -> None:
+        """Raises FieldError naming the field unless both are finite and >= 0 (λ_max > 0 when
+        the damping is on)."""
+        threshold = check_number(field_path(path, "threshold"), self.threshold, 0.0)
+        check_number(field_path(path, "max_damping"), self.max_damping, 0.0,
+                     low_open=threshold > 0.0)
+        check_number(field_path(path, "lost_motion_damping"), self.lost_motion_damping, 0.0,
+                     unit="1/s")
+
+
+def task_conditioning(J: np.ndarray, B_inverse: np.ndarray) -> np.ndarray:
+    """σ_min(J B^-1/2) = sqrt(λ_min(J B⁻¹ Jᵀ)) for J (..., m, n) and B⁻¹ (..., n, n); shape (...)."""
+    if J.ndim == 2:  # one state: ndarray.dot has less overhead than @ on arrays this small
+        inverse_inertia = J.dot(B_inverse.dot(J.T))
+    else:
+        inverse_inertia = J @ B_inverse @ np.swapaxes(J, -1, -2)
+    smallest = np.linalg.eigvalsh(inverse_inertia)[..., 0]
+    return np.sqrt(np.maximum(smallest, 0.0))
+
+
+def damping_squared(sigma, config: SingularityDamping) -> np.ndarray:
+    """λ²(σ) of the module docstring, elementwise for σ (...) [units of J B^-1/2, squared]."""
+    sigma = np.asarray(sigma, float)
+    if config.threshold <= 0.0:
+        return np.zeros_like(sigma)
+    x = np.minimum(sigma / config.threshold, 1.0)
+    inside = x < 1.0
+    exponent = np.where(inside, x * x / np.where(inside, 1.0 - x * x, 1.0), np.inf)
+    return config.max_damping**2 * np.exp(-exponent)
