@@ -56,6 +56,7 @@ from nsimp_drake.control.nullspace import (
     nullspace_inverse,
     nullspace_inverse_and_inertia,
 )
+from nsimp_drake.control.singularity import SingularityDamping, task_conditioning
 
 EPS = np.finfo(float).eps
 N = 7
@@ -645,13 +646,21 @@ def richardson_diagonal(function, q, v, h0, levels=5):
 
 
 def make_law(m, q, offset):
+    """The law as the controller builds it (with the singularity damping), at a state where
+    the damping does not act: below its threshold the law uses the damped basis, which
+    test_singularity_robust_law.py checks against its own reference."""
+    J = iiwa_J(q, m)
+    assume(task_conditioning(J, np.linalg.inv(DYNAMICS.mass_matrix(q)))
+           >= SingularityDamping().threshold)
     if m == 6:
-        return NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), task_dimension=6), None
+        return NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), task_dimension=6,
+                                     singularity=SingularityDamping()), None
     J_reference = iiwa_J(within_limits(q + offset), 3)
     assume(sigma_min(J_reference) > 0.02)
     basis = NullSpaceBasis.anchored_at(J_reference)
-    assume(anchor_overlap(basis, iiwa_J(q, 3)) > 0.05)
-    law = NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), task_dimension=3, basis=basis)
+    assume(anchor_overlap(basis, J) > 0.05)
+    law = NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), task_dimension=3, basis=basis,
+                                singularity=SingularityDamping())
     return law, basis(J_reference)  # = the orthonormalized anchor R of Z = N R S^(-1/2)
 
 
@@ -679,7 +688,8 @@ def test_Z_sharp_rate_and_B_rate_against_references(q, v, m, offset):
     (b) Richardson extrapolation of central differences (order 10), which is shown to
     converge to (a): the plain differences at order h², the extrapolated ones to ≤ 1e-10.
     Agreement of the law's derivative: ≤ 1e-8 of each term's scale where σ_min(J) ≥ 0.05,
-    loosening as 1/σ_min² below that (it is a fixed-step central difference)."""
+    loosening as 1/σ_min² below that (it is a fixed-step central difference).
+    Only where σ_min(J B^-1/2) is above the damping threshold (see `make_law`)."""
     speed = np.linalg.norm(v)
     assume(speed > 1e-3)
     J = iiwa_J(q, m)

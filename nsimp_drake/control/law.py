@@ -49,6 +49,7 @@ from nsimp_drake.control.orientation import orientation_error
 from nsimp_drake.control.singularity import (
     SingularityDamping,
     damping_squared,
+    lost_motion_damping_torque,
     task_conditioning,
 )
 
@@ -257,11 +258,10 @@ class NullSpaceImpedanceLaw:
         impedance = mu_nu.dot(e_nu) + d["D_nu"] * e_nu + Z.T.dot(posture)
         u_nu = impedance / Lambda_nu[0] if self.r == 1 else np.linalg.solve(Lambda_nu, impedance)
 
-        u_q = J_sharp.dot(u_v - Jdot_v) + Z.dot(u_nu - Z_sharp_dot.dot(v))
-        if damping_sq > 0.0:  # damp the motion neither the damped task nor Z controls
-            u_q = u_q - self.singularity.lost_motion_damping * (
-                v - J_sharp.dot(J.dot(v)) - Z.dot(null.Z_sharp.dot(v)))
-        B_u_q = B.dot(u_q)
+        B_u_q = B.dot(J_sharp.dot(u_v - Jdot_v) + Z.dot(u_nu - Z_sharp_dot.dot(v)))
+        if damping_sq > 0.0:  # damp the motion that neither the damped task nor Z controls
+            B_u_q = B_u_q + lost_motion_damping_torque(
+                J, B, Z, damping_sq, self.singularity.lost_motion_damping, v)
         tau = B_u_q + terms.Cv + terms.g
 
         cross_term = B_inverse.dot(J.T.dot(e_v)) / d["K_gamma"]

@@ -88,8 +88,8 @@ class Trip:
         text = {"torque_limit": ("commanded torque beyond its effort limit", "|τ|", "N m"),
                 "position_limit": ("beyond its position limit", "q", "rad"),
                 "velocity_limit": ("beyond its velocity limit", "|q̇|", "rad/s"),
-                "external_torque": ("external torque beyond the bound of "
-                                    "monitor.max_external_torque_Nm", "|τ_ext|", "N m")}
+                "external_torque": (("external torque beyond the bound of "
+                                     "monitor.max_external_torque_Nm"), "|τ_ext|", "N m")}
         what, symbol, unit = text[self.kind]
         relation = "<" if self.kind == "position_limit" and self.value < self.bound else ">"
         return f"{name} {what}: {symbol} = {self.value:.4g} {relation} {self.bound:.4g} {unit}"

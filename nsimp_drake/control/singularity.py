@@ -17,6 +17,20 @@ has no kink where the damping starts), equals λ_max² at σ = 0, and is below 1
 for x > 0.986: above the threshold the law is exactly the undamped one. Along each
 mass-weighted singular direction with singular value s the inverse's gain is
 s/(s² + λ²) ≤ 1/(2λ), so the torque stays bounded as s → 0, where the undamped 1/s is not.
+
+Lost motion. Where the inverse is damped the task no longer controls the joint motion along
+its weak directions (the elbow's stretch, as q4 → 0), and the null-space basis covers only
+part of the null space that grows there. Left alone that motion coasts, through the
+singularity and onto the other branch of the arm. The law damps it, in mass-weighted
+velocities w = Lᵀ q̇ (B = L Lᵀ, Cholesky): with Ĵ = J L⁻ᵀ, its damped null-space projector
+N̂ = I − Ĵᵀ (Ĵ Ĵᵀ + λ² I)⁻¹ Ĵ and ẑ = Lᵀ Z,
+
+    G = N̂ − N̂ ẑ (ẑᵀ N̂ ẑ)⁻¹ ẑᵀ N̂,   τ_lost = −d L G Lᵀ q̇,
+
+so that ẇ = −d G w: G is symmetric with eigenvalues in [0, 1], so τ_lost only removes energy
+and damps each mode at a rate of at most d; G ẑ = 0, so Zᵀ τ_lost = 0 and the null-space
+impedance does not feel it; and above the threshold N̂ is the projector onto span(ẑ), so
+G = 0 (the law does not add it there at all).
 """
 
 # No `from __future__ import annotations`: yaml_load_typed reads real annotation types.
@@ -26,7 +40,8 @@ import numpy as np
 
 from nsimp_drake.validation import check_number, field_path
 
-__all__ = ["SingularityDamping", "damping_squared", "task_conditioning"]
+__all__ = ["SingularityDamping", "damping_squared", "lost_motion_damping_torque",
+           "task_conditioning"]
 
 
 @dataclass
@@ -40,9 +55,9 @@ class SingularityDamping:
     threshold: float = 0.1
     # λ_max, the damping at σ = 0 [same units]; it bounds the inverse's gain by 1/(2 λ).
     max_damping: float = 0.1
-    # d_lost, the rate at which the law damps the joint motion that neither the damped task
-    # nor the null-space basis controls, P q̇ with P = I − J#_λ J − Z Z# [1/s], >= 0 (P = 0
-    # above the threshold). Without it the elbow coasts through a stretched singularity.
+    # d, the rate [1/s] at which the law damps the joint motion that neither the damped task
+    # nor the null-space basis controls (`lost_motion_damping_torque`), >= 0. Without it the
+    # elbow coasts through a stretched singularity.
     lost_motion_damping: float = 30.0
 
     def validate(self, path: str = "controller.singularity") -> None:
@@ -74,3 +89,16 @@ def damping_squared(sigma, config: SingularityDamping) -> np.ndarray:
     inside = x < 1.0
     exponent = np.where(inside, x * x / np.where(inside, 1.0 - x * x, 1.0), np.inf)
     return config.max_damping**2 * np.exp(-exponent)
+
+
+def lost_motion_damping_torque(J: np.ndarray, B: np.ndarray, Z: np.ndarray, damping_sq: float,
+                               rate: float, v: np.ndarray) -> np.ndarray:
+    """τ_lost = −d L G Lᵀ q̇ [N m] (module docstring), for J (m, n), B [kg m²], the basis Z (n, r)
+    at the same state, λ², d = `rate` [1/s] and q̇ = v [rad/s]."""
+    m, n = J.shape
+    L = np.linalg.cholesky(B)
+    J_w = np.linalg.solve(L, J.T).T  # Ĵ = J L⁻ᵀ
+    projector = np.eye(n) - J_w.T.dot(np.linalg.solve(J_w.dot(J_w.T) + damping_sq * np.eye(m), J_w))
+    projected = projector.dot(L.T.dot(Z))  # N̂ ẑ
+    lost = projector - projected.dot(np.linalg.solve(Z.T.dot(L).dot(projected), projected.T))
+    return -rate * L.dot(lost.dot(L.T.dot(v)))

@@ -104,15 +104,17 @@ def check_sampled_path(dynamics: ArmDynamics, poses, times: np.ndarray, q: np.nd
         B = np.array([dynamics.mass_matrix(x) for x in q])
         J = np.array([dynamics.jacobian(x)[:m] for x in q])
         sigma = task_conditioning(J, np.linalg.inv(B))
-        k = int(np.argmin(sigma))
-        if sigma[k] < config.singularity_margin:
+        inside = np.flatnonzero(sigma < config.singularity_margin)
+        if inside.size:
+            k, worst = int(inside[0]), int(np.argmin(sigma))
             raise FieldError(
                 field_name,
-                f"a path that keeps σ_min(J B^-1/2) >= checks.singularity_margin = "
-                f"{config.singularity_margin:g} away from singular configurations (0 turns the "
-                f"check off); it comes within the margin at t = {times[k]:.3f} s, p_WE = "
-                f"{np.round(poses(k).translation(), 4).tolist()} m, q = "
-                f"{np.round(q[k], 3).tolist()} rad, where σ_min", float(np.round(sigma[k], 5)))
+                f"a path that keeps σ_min(J B^-1/2) >= {config.singularity_margin:g} "
+                "(checks.singularity_margin; 0 turns the check off), away from singular "
+                f"configurations; it comes within that margin at t = {times[k]:.3f} s, at "
+                f"p_WE = {np.round(poses(k).translation(), 4).tolist()} m (q = "
+                f"{np.round(q[k], 3).tolist()} rad), and its σ_min falls to {sigma[worst]:.3g} "
+                f"at t = {times[worst]:.3f} s", float(np.round(sigma[k], 5)))
     if config.joint_velocities:
         limits = dynamics.plant.GetVelocityUpperLimits()
         fraction = np.abs(v) / limits
@@ -120,8 +122,9 @@ def check_sampled_path(dynamics: ArmDynamics, poses, times: np.ndarray, q: np.nd
         if fraction[k, i] > config.joint_velocity_fraction:
             raise FieldError(
                 field_name,
-                f"a path whose joint speeds stay within {config.joint_velocity_fraction:g} of "
-                f"the arm's velocity limits (checks.joint_velocity_fraction); {joint_names(dynamics.plant)[i]} "
-                f"reaches {abs(v[k, i]):.4g} rad/s against its limit {limits[i]:.4g} rad/s at "
-                f"t = {times[k]:.3f} s, p_WE = {np.round(poses(k).translation(), 4).tolist()} m, "
-                "a fraction of its limit of", float(np.round(fraction[k, i], 4)))
+                f"a path whose joint speeds stay within {100 * config.joint_velocity_fraction:g} % "
+                "of the arm's velocity limits (checks.joint_velocity_fraction); "
+                f"{joint_names(dynamics.plant)[i]} reaches {abs(v[k, i]):.4g} rad/s, over its "
+                f"limit of {limits[i]:.4g} rad/s, at t = {times[k]:.3f} s, p_WE = "
+                f"{np.round(poses(k).translation(), 4).tolist()} m: speed / limit",
+                float(np.round(fraction[k, i], 4)))

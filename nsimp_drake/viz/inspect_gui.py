@@ -109,7 +109,8 @@ class InspectResult:
     push_force_W: np.ndarray
     pushes: list[PushEvent] = field(default_factory=list)
     resets: list[float] = field(default_factory=list)  # simulated times of the resets [s]
-    stop_reason: str = ""  # "duration", "stop button", "interrupt" or "session.stop()"
+    # "duration", "stop button", "interrupt", "session.stop()" or "tripped at t = …: <why>"
+    stop_reason: str = ""
     wall_time_s: float = 0.0
 
     @property

@@ -17,6 +17,7 @@ from nsimp_drake.control.nullspace import NullSpaceBasis, nullspace_inverse
 from nsimp_drake.controllers.configs import NullSpaceImpedanceConfig
 from nsimp_drake.experiments.diagram import DiagramHandles, make_diagram
 from nsimp_drake.experiments.scenario import Scenario
+from nsimp_drake.experiments.simulation import run_status
 from nsimp_drake.plant.elbow_push import ElbowPush, swivel_direction
 from nsimp_drake.plant.measurement_noise import seed_noise
 from nsimp_drake.tasks.interactive_target_source import InteractiveTargetSource
@@ -366,6 +367,10 @@ class InspectSession:
                 if duration_s is not None:
                     t_next = min(t_next, duration_s)
                 self.simulator.AdvanceTo(t_next)
+                status = run_status(self.handles, self.context)
+                if not status.completed:  # the safety monitor stopped the arm
+                    self.stop_reason = f"tripped at t = {status.time_s:.3f} s: {status.reason}"
+                    break
                 sample = self._sample(self._chunk_peak_and_clear_logs())
                 self.samples.append(sample)
                 self._update_scene(sample)
