@@ -24,9 +24,12 @@ from nsimp_drake.arms.payload import PayloadConfig
 from nsimp_drake.cli import main
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import ControlStep, NullSpaceImpedanceLaw, TaskReference
+from nsimp_drake.control.limits import ControllerLimitsConfig
 from nsimp_drake.control.model_terms import DynamicsTerms, linear_first
 from nsimp_drake.control.nullspace import NullSpaceBasis
 from nsimp_drake.control.orientation import orientation_error
+from nsimp_drake.control.safety import SafetyMonitorConfig
+from nsimp_drake.control.singularity import SingularityDamping
 from nsimp_drake.controllers.configs import NullSpaceImpedanceConfig
 from nsimp_drake.controllers.null_space_impedance_controller import (
     NullSpaceImpedanceController,
@@ -38,6 +41,7 @@ from nsimp_drake.experiments.metrics import compute_metrics, write_metrics_json
 from nsimp_drake.experiments.run_log import RunLog
 from nsimp_drake.experiments.scenario import Scenario, load_scenario
 from nsimp_drake.experiments.simulation import simulate
+from nsimp_drake.tasks.reachability import PathChecksConfig
 from nsimp_drake.validation import FieldError
 from nsimp_drake.viz.browser import (
     browser_unavailable_reason,
@@ -57,6 +61,7 @@ __version__ = "0.1.0"
 __all__ = [
     "ArmDynamics",
     "ControlStep",
+    "ControllerLimitsConfig",
     "DiagramHandles",
     "DynamicsTerms",
     "FieldError",
@@ -65,9 +70,12 @@ __all__ = [
     "NullSpaceImpedanceController",
     "NullSpaceImpedanceGains",
     "NullSpaceImpedanceLaw",
+    "PathChecksConfig",
     "PayloadConfig",
     "RunLog",
+    "SafetyMonitorConfig",
     "Scenario",
+    "SingularityDamping",
     "TaskReference",
     "add_inspect_arguments",
     "benchmark_main",

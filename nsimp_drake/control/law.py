@@ -23,7 +23,7 @@ command is then damped near the velocity limits, saturated and rate limited.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -32,10 +32,8 @@ from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.limits import (
     LIMIT_NAMES,
     ControllerLimits,
-    joint_limit_torque,
-    rate_limited,
-    saturated,
-    velocity_damping_torque,
+    avoidance_torque,
+    limit_command,
 )
 from nsimp_drake.control.model_terms import ArmModel
 from nsimp_drake.control.nullspace import (
@@ -252,7 +250,7 @@ class NullSpaceImpedanceLaw:
         e_nu = -nu
         # K_q e_q + D_q ė_q with e_q = q_d − q and ė_q = −q̇.
         posture = _times(K_q, reference.q_d - q) - _times(D_q, v)
-        avoidance = self._avoidance(q)
+        avoidance = None if self.limits is None else avoidance_torque(q, self.limits)
         if avoidance is not None:
             posture = posture + avoidance
         impedance = mu_nu.dot(e_nu) + d["D_nu"] * e_nu + Z.T.dot(posture)
@@ -274,53 +272,21 @@ class NullSpaceImpedanceLaw:
             rate = -d["K_I"] * gamma + tau_ext_measured + cross_term
         else:
             rate = np.zeros(self.n)
-        step = ControlStep(tau=tau, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
-                           estimator_rate=rate, X_WE=terms.X_WE, sigma=sigma,
-                           damping_sq=damping_sq)
-        if self.limits is None:
-            return step
-        avoided = 0.0
-        if avoidance is not None:  # the torque it adds, B Z Λ_ν⁻¹ Zᵀ τ_jl
-            through = Z.T.dot(avoidance)
-            through = through / Lambda_nu[0] if self.r == 1 else np.linalg.solve(Lambda_nu, through)
-            avoided = float(np.max(np.abs(B.dot(Z.dot(through)))))
-        return self._limited(step, v, tau_previous, avoided)
-
-    def _avoidance(self, q: np.ndarray) -> np.ndarray | None:
-        """τ_jl [N m] of the joint-limit avoidance, or None where it does not act."""
-        limits = self.limits
-        if limits is None or limits.margin is None:
-            return None
-        torque = joint_limit_torque(q, limits.limits.position_lower, limits.limits.position_upper,
-                                    limits.margin, limits.stiffness)
-        return torque if torque.any() else None
-
-    def _limited(self, step: ControlStep, v: np.ndarray, tau_previous: np.ndarray | None,
-                 avoided: float) -> ControlStep:
-        """`step` with its command damped near the velocity limits, saturated and rate
-        limited (`control.limits`), and the momentum observer fed that command."""
-        limits = self.limits
         activity = np.zeros(len(LIMIT_NAMES))
-        activity[2] = avoided
-        tau = step.tau
-        if limits.velocity_onset is not None:
-            damping = velocity_damping_torque(v, limits.limits.velocity, limits.velocity_onset,
-                                              limits.velocity_damping)
-            activity[3] = np.max(np.abs(damping))
-            tau = tau + damping
-        if limits.effort is not None:
-            clipped = saturated(tau, limits.effort)
-            activity[0] = np.max(np.abs(tau - clipped))
-            tau = clipped
-        if limits.torque_step is not None and tau_previous is not None:
-            limited = rate_limited(tau, tau_previous, limits.torque_step)
-            activity[1] = np.max(np.abs(tau - limited))
-            tau = limited
-        rate = step.estimator_rate
-        if self.estimator == "momentum":  # τ + Cᵀ q̇ − g with the torque the arm gets
-            rate = rate - self._diagonal["K_I"] * (tau - step.tau)
-        return replace(step, tau=tau, tau_unlimited=step.tau, estimator_rate=rate,
-                       limit_activity=activity)
+        command = tau
+        if self.limits is not None:
+            if avoidance is not None:  # the torque it adds: B Z Λ_ν⁻¹ Zᵀ τ_jl
+                through = Z.T.dot(avoidance)
+                through = (through / Lambda_nu[0] if self.r == 1
+                           else np.linalg.solve(Lambda_nu, through))
+                activity[2] = np.max(np.abs(B.dot(Z.dot(through))))
+            command = limit_command(tau, v, tau_previous, self.limits, activity)
+            if command is not tau and self.estimator == "momentum":
+                # The observer integrates τ + Cᵀ q̇ − g with the torque the arm receives.
+                rate = rate - d["K_I"] * (command - tau)
+        return ControlStep(tau=command, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
+                           estimator_rate=rate, X_WE=terms.X_WE, sigma=sigma,
+                           damping_sq=damping_sq, tau_unlimited=tau, limit_activity=activity)
 
     def _gamma(self, estimator_state: np.ndarray, B: np.ndarray, v: np.ndarray) -> np.ndarray:
         if self.estimator == "momentum":

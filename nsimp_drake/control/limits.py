@@ -30,7 +30,8 @@ import numpy as np
 from nsimp_drake.validation import check_flag, check_number, check_vector, field_path
 
 __all__ = ["LIMIT_NAMES", "ControllerLimits", "ControllerLimitsConfig", "JointLimits",
-           "joint_limit_torque", "rate_limited", "saturated", "velocity_damping_torque"]
+           "avoidance_torque", "joint_limit_torque", "limit_command", "rate_limited", "saturated",
+           "velocity_damping_torque"]
 
 LIMIT_NAMES = ("torque_saturation", "torque_rate", "joint_limit_avoidance", "velocity_damping")
 """The limits in the order of `ControlStep.limit_activity`; each entry is the largest amount
@@ -106,15 +107,20 @@ class ControllerLimitsConfig:
         step = None
         if self.torque_rate_limit:
             step = per_joint(self.torque_rate_Nm_s, 100.0 * limits.effort) * period_s
+        margin = self.joint_limit_margin_rad if self.joint_limit_avoidance else None
+        onset = self.velocity_damping_onset if self.velocity_limiting else None
         return ControllerLimits(
             limits=limits,
             effort=limits.effort if self.torque_saturation else None,
             torque_step=step,
-            margin=self.joint_limit_margin_rad if self.joint_limit_avoidance else None,
+            margin=margin,
             stiffness=self.joint_limit_stiffness_Nm_rad,
-            velocity_onset=self.velocity_damping_onset if self.velocity_limiting else None,
+            velocity_onset=onset,
             velocity_damping=per_joint(self.velocity_damping_Nms_rad,
                                        limits.effort / limits.velocity),
+            margin_lower=None if margin is None else limits.position_lower + margin,
+            margin_upper=None if margin is None else limits.position_upper - margin,
+            onset_speed=None if onset is None else onset * limits.velocity,
         )
 
 
@@ -129,6 +135,46 @@ class ControllerLimits:
     stiffness: float  # k [N m/rad] of the avoidance spring
     velocity_onset: float | None  # ρ₀ of the velocity damping
     velocity_damping: np.ndarray  # d_max [N m s/rad] at the velocity limit
+    # Where each acts, to tell cheaply that it does not: the edges of the avoidance margin
+    # [rad] and the speeds where the damping starts [rad/s].
+    margin_lower: np.ndarray | None = None
+    margin_upper: np.ndarray | None = None
+    onset_speed: np.ndarray | None = None
+
+
+def avoidance_torque(q: np.ndarray, limits: ControllerLimits) -> np.ndarray | None:
+    """τ_jl [N m] of the joint-limit avoidance at q [rad], or None where it does not act."""
+    if limits.margin is None or not ((q < limits.margin_lower) | (q > limits.margin_upper)).any():
+        return None
+    return joint_limit_torque(q, limits.limits.position_lower, limits.limits.position_upper,
+                              limits.margin, limits.stiffness)
+
+
+def limit_command(tau: np.ndarray, v: np.ndarray, tau_previous: np.ndarray | None,
+                  limits: ControllerLimits, activity: np.ndarray) -> np.ndarray:
+    """The command [N m] after the velocity damping, the saturation and the rate limit
+    (steps 2 to 4 of the module docstring) of the law's torque `tau` at q̇ = v [rad/s].
+
+    Writes how much each acted into `activity` (indexed as `LIMIT_NAMES`). Where none acts it
+    returns `tau` itself; each is tested first with one comparison, which is all the common
+    case costs.
+    """
+    if limits.velocity_onset is not None and (np.abs(v) > limits.onset_speed).any():
+        damping = velocity_damping_torque(v, limits.limits.velocity, limits.velocity_onset,
+                                          limits.velocity_damping)
+        activity[3] = np.max(np.abs(damping))
+        tau = tau + damping
+    if limits.effort is not None and (np.abs(tau) > limits.effort).any():
+        clipped = saturated(tau, limits.effort)
+        activity[0] = np.max(np.abs(tau - clipped))
+        tau = clipped
+    if limits.torque_step is not None and tau_previous is not None:
+        change = tau - tau_previous
+        if (np.abs(change) > limits.torque_step).any():
+            limited = rate_limited(tau, tau_previous, limits.torque_step)
+            activity[1] = np.max(np.abs(tau - limited))
+            tau = limited
+    return tau
 
 
 def joint_limit_torque(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, margin: float,
@@ -152,7 +198,7 @@ def velocity_damping_torque(v: np.ndarray, velocity_limit: np.ndarray, onset: fl
 
 def saturated(tau: np.ndarray, effort: np.ndarray) -> np.ndarray:
     """τ [N m] clipped to ±effort."""
-    return np.clip(tau, -effort, effort)
+    return np.minimum(np.maximum(tau, -effort), effort)
 
 
 def rate_limited(tau: np.ndarray, tau_previous: np.ndarray, max_step: np.ndarray) -> np.ndarray:
