@@ -14,7 +14,8 @@ import pytest
 from pydrake.math import RigidTransform
 
 from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import joint_limits, make_arm_model_plant
+from nsimp_drake.arms.config import default_arm
+from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.limits import (
@@ -33,7 +34,7 @@ from nsimp_drake.experiments.simulation import simulate
 
 PLANT, FRAME_E = make_arm_model_plant(p_FE_F=[0.0, 0.0, 0.1])
 DYNAMICS = ArmDynamics(PLANT, FRAME_E)
-ARM_LIMITS = joint_limits(PLANT)
+ARM_LIMITS = default_arm().limits
 N = 7
 Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0])
 SATURATION, RATE, AVOIDANCE, VELOCITY = range(4)

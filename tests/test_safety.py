@@ -17,7 +17,8 @@ from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 
 from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import joint_limits, joint_names, make_arm_model_plant
+from nsimp_drake.arms.config import default_arm
+from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.cli import main
 from nsimp_drake.control.safety import TRIP_KINDS, SafetyMonitorConfig, first_trip
 from nsimp_drake.controllers.safety_monitor import SafetyMonitor
@@ -27,7 +28,7 @@ from nsimp_drake.experiments.simulation import simulate
 
 PLANT, FRAME_E = make_arm_model_plant(p_FE_F=[0.0, 0.0, 0.1])
 DYNAMICS = ArmDynamics(PLANT, FRAME_E)
-LIMITS = joint_limits(PLANT)
+LIMITS = default_arm().limits
 BOUNDS = SafetyMonitorConfig().bounds(LIMITS)
 N = 7
 Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0])
@@ -65,7 +66,7 @@ def test_each_reason_trips_and_names_the_joint(kind):
     expected_joint = {"nan": -1, "torque_limit": 5, "position_limit": 1, "velocity_limit": 3,
                       "task_error": -1, "external_torque": 0}[kind]
     assert trip.joint == expected_joint
-    text = trip.describe(joint_names(PLANT))
+    text = trip.describe(default_arm().joint_names())
     if expected_joint >= 0:
         assert text.startswith(f"iiwa_joint_{expected_joint + 1} ")
 
@@ -90,7 +91,7 @@ def test_the_bounds_are_configurable():
 def run_monitor(step, until_s=0.05):
     """A SafetyMonitor alone in a Simulator, its inputs fixed to `step`; (trip, time, status)."""
     q, v, tau, tau_ext, error = step
-    monitor = SafetyMonitor(DYNAMICS, BOUNDS, 1e-3, joint_names(PLANT))
+    monitor = SafetyMonitor(DYNAMICS, BOUNDS, 1e-3, default_arm().joint_names())
     simulator = Simulator(monitor)
     context = simulator.get_mutable_context()
     X_WE = DYNAMICS.pose(np.nan_to_num(q))

@@ -25,7 +25,8 @@ from law_fixture_states import FIELDS, FIXTURE, evaluate_all, fixture_inputs
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import joint_limits, make_arm_model_plant
+from nsimp_drake.arms.config import default_arm
+from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.limits import ControllerLimitsConfig
@@ -43,7 +44,7 @@ LOWER, UPPER = PLANT.GetPositionLowerLimits(), PLANT.GetPositionUpperLimits()
 N = 7
 Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0])
 DAMPING = SingularityDamping()
-LIMITS = ControllerLimitsConfig().resolve(joint_limits(PLANT), 1e-3)
+LIMITS = ControllerLimitsConfig().resolve(default_arm().limits, 1e-3)
 TORQUE_BOUND_NM = 400.0
 REPORT: dict[str, float] = {}
 

@@ -32,12 +32,11 @@ def run_scenario_file(path: str | Path, out_dir: str | Path, duration_s: float |
         scenario.metrics_start_s = min(scenario.metrics_start_s, 0.5 * duration_s)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "scenario.yaml").write_text(yaml_dump_typed(scenario, schema=Scenario))
+    # As run: with the arm's own values in the fields left to the arm (Scenario.resolved).
+    (out_dir / "scenario.yaml").write_text(yaml_dump_typed(scenario.resolved(), schema=Scenario))
     log, handles = simulate(scenario, graphviz_path=out_dir / "diagram.dot" if graphviz else None)
     log.save_npz(out_dir / "log.npz")
-    # A run the monitor stopped early may end before metrics_start_s: its metrics then cover
-    # the log's last sample.
-    metrics = compute_metrics(log, min(scenario.metrics_start_s, float(log.t[-1])))
+    metrics = compute_metrics(log, scenario.metrics_start_s)
     write_metrics_json(metrics, out_dir / "metrics.json")
     plot_run(log, out_dir)
     write_replay(log, scenario, out_dir)

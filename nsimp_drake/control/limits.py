@@ -7,7 +7,8 @@ They come from the arm's model (`JointLimits`) and act in this order on each com
    and the law adds it to the posture torque of the null-space impedance, so it acts only
    through `Zᵀ`: `u_ν = Λ_ν⁻¹ (… + Zᵀ (K_q e_q + D_q ė_q + τ_jl))`. The task does not feel it
    (the closed loop of the hand is unchanged); a joint the null space cannot move (the
-   iiwa's elbow, whose angle the hand's pose fixes) is not helped by it either.
+   elbow of a 7-joint arm with a spherical wrist, whose angle the hand's pose fixes) is
+   not helped by it either.
 2. Joint-velocity limiting: a damping torque `τ_v,i = −d_i q̇_i` that is zero below a fraction
    ρ₀ of the velocity limit and grows as `d_max,i ((ρ − ρ₀)/(1 − ρ₀))²` with ρ = |q̇_i|/q̇_max,i,
    up to d_max,i at the limit (C¹, and dissipative: it only ever removes energy). It acts in
@@ -59,7 +60,7 @@ class ControllerLimitsConfig:
     torque_rate_limit: bool = True
     # The largest rate of change of each joint's command [N m/s], 1 or n entries; empty means
     # 100 × its effort limit per second (from zero to the limit in 10 ms: 32 N m per 1 ms step
-    # on the iiwa's first joints, 4 N m on its wrist). franka_ros uses 1000 N m/s.
+    # on a 320 N m joint, 4 N m on a 40 N m one). franka_ros uses 1000 N m/s.
     torque_rate_Nm_s: list[float] = field(default_factory=list)
     # Push joints away from their position limits through the null space.
     joint_limit_avoidance: bool = True

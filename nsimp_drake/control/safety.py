@@ -78,7 +78,7 @@ class Trip:
     bound: float
 
     def describe(self, joint_names: list[str]) -> str:
-        """One line, e.g. "iiwa_joint_4 beyond its velocity limit: |q̇| = 1.42 > 1.309 rad/s"."""
+        """One line, e.g. "joint_4 beyond its velocity limit: |q̇| = 1.42 > 1.309 rad/s"."""
         name = joint_names[self.joint] if self.joint >= 0 else ""
         if self.kind == "nan":
             return "a NaN or infinity in the state or the commanded torque"

@@ -41,7 +41,7 @@ import numpy as np
 from nsimp_drake.validation import check_number, field_path
 
 __all__ = ["SingularityDamping", "damping_squared", "lost_motion_damping_torque",
-           "task_conditioning"]
+           "nullspace_basis_at", "task_conditioning"]
 
 
 @dataclass
@@ -49,9 +49,9 @@ class SingularityDamping:
     """Where the damped inverse takes over, and how much it damps (module docstring)."""
 
     # σ₀: the damping acts where σ_min(J B^-1/2) is below this [units of J B^-1/2, see the
-    # module docstring]; 0 turns it off (the undamped law everywhere). The iiwa's default
-    # posture has σ ≈ 0.24, the seed benchmark's path stays above 0.18; the elbow at
-    # q4 = 0.2 rad from straight has 0.055.
+    # module docstring]; 0 turns it off (the undamped law everywhere). On the project's
+    # 7-joint arms a comfortable posture has σ ≈ 0.2-0.3, and an elbow 0.2 rad from straight
+    # about 0.05 (docs/derivation.md gives the figures).
     threshold: float = 0.1
     # λ_max, the damping at σ = 0 [same units]; it bounds the inverse's gain by 1/(2 λ).
     max_damping: float = 0.1
@@ -102,3 +102,16 @@ def lost_motion_damping_torque(J: np.ndarray, B: np.ndarray, Z: np.ndarray, damp
     projected = projector.dot(L.T.dot(Z))  # N̂ ẑ
     lost = projector - projected.dot(np.linalg.solve(Z.T.dot(L).dot(projected), projected.T))
     return -rate * L.dot(lost.dot(L.T.dot(v)))
+
+
+def nullspace_basis_at(basis, J: np.ndarray, B: np.ndarray,
+                       config: SingularityDamping | None = None) -> np.ndarray:
+    """Z (n, r) at one state as the law has it: `basis(J)` above the threshold, the damped
+    basis `basis.damped(J, λ²)` below it (so that it stays defined where J loses rank).
+
+    `basis` is a `nullspace.NullSpaceBasis`, B [kg m²] the mass matrix there; `config` the
+    damping (the default one if None).
+    """
+    config = SingularityDamping() if config is None else config
+    damping_sq = float(damping_squared(task_conditioning(J, np.linalg.inv(B)), config))
+    return basis(J) if damping_sq == 0.0 else basis.damped(J, damping_sq)

@@ -30,7 +30,6 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import joint_names
 from nsimp_drake.control.model_terms import linear_first
 from nsimp_drake.control.orientation import orientation_error
 from nsimp_drake.controllers.configs import JointReferenceConfig
@@ -92,15 +91,17 @@ class JointReference:
 
 
 def differential_ik_velocity(dynamics: ArmDynamics, trajectory, t: float, q: np.ndarray,
-                             q_d: np.ndarray, config: JointReferenceConfig) -> np.ndarray:
-    """q̇ = J⁺_λ (V_d + k_task e_t) + N k_posture (q_d − q) at (t [s], q [rad]) [rad/s]."""
+                             q_d: np.ndarray, config: JointReferenceConfig,
+                             task_dimension: int = 6) -> np.ndarray:
+    """q̇ = J⁺_λ (V_d + k_task e_t) + N k_posture (q_d − q) at (t [s], q [rad]) [rad/s], on
+    the first `task_dimension` rows (6 the pose, 3 the position only)."""
     desired = trajectory.sample(t)
     X_WE = dynamics.pose(q)
-    J = dynamics.jacobian(q)
-    m = J.shape[0]
+    m = task_dimension
+    J = dynamics.jacobian(q)[:m]
     e_t = np.concatenate((desired.p_WE - X_WE.translation(),
                           orientation_error(desired.R_WE, X_WE.rotation())))
-    V_cmd = linear_first(desired.V_WE) + config.task_feedback_gain * e_t
+    V_cmd = (linear_first(desired.V_WE) + config.task_feedback_gain * e_t)[:m]
     U, S, Vt = np.linalg.svd(J)
     lam2 = config.damping**2
     J_pinv_damped = Vt[:m].T @ np.diag(S / (S**2 + lam2)) @ U.T
@@ -111,7 +112,8 @@ def differential_ik_velocity(dynamics: ArmDynamics, trajectory, t: float, q: np.
 
 
 def make_joint_reference(trajectory, dynamics: ArmDynamics, q0, q_d,
-                         config: JointReferenceConfig, end_time: float) -> JointReference:
+                         config: JointReferenceConfig, end_time: float,
+                         task_dimension: int = 6) -> JointReference:
     """Integrates the differential IK (module docstring) along `trajectory` from q0 at t = 0.
 
     Args:
@@ -122,6 +124,7 @@ def make_joint_reference(trajectory, dynamics: ArmDynamics, q0, q_d,
       q_d: preferred posture [rad], (n,).
       config: the differential-IK settings (validated here).
       end_time: the reference covers [0, end_time] [s]; use at least the simulated duration.
+      task_dimension: 6 follows the pose, 3 the position only.
 
     Raises:
       ValueError: for a bad argument, or if q_ref leaves the joint position limits (the
@@ -144,7 +147,7 @@ def make_joint_reference(trajectory, dynamics: ArmDynamics, q0, q_d,
     v_knots = np.empty((steps + 1, n))
 
     def f(t: float, q: np.ndarray) -> np.ndarray:
-        return differential_ik_velocity(dynamics, trajectory, t, q, q_d, config)
+        return differential_ik_velocity(dynamics, trajectory, t, q, q_d, config, task_dimension)
 
     q = q0.copy()
     k1 = f(0.0, q)
@@ -175,7 +178,9 @@ def _check_limits(dynamics: ArmDynamics, times: np.ndarray, q_knots: np.ndarray)
     if not np.any(outside):
         return
     k, i = np.argwhere(outside)[np.argmin(np.argwhere(outside)[:, 0])]
-    name = joint_names(plant)[int(i)] or f"#{i}"
+    names = {plant.get_joint(index).position_start(): plant.get_joint(index).name()
+             for index in plant.GetJointIndices() if plant.get_joint(index).num_positions() == 1}
+    name = names.get(int(i), f"#{i}")
     raise ValueError(
         f"the joint reference leaves the limits of joint {i} ({name}) at t = {times[k]:.3f} s: "
         f"q = {q_knots[k, i]:.4f} rad, limits [{lower[i]:.4f}, {upper[i]:.4f}] rad"

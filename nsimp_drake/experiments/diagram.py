@@ -1,4 +1,5 @@
-"""Builds the closed-loop Drake diagram that a Scenario describes."""
+"""Builds the closed-loop Drake diagram that a Scenario describes (on its resolved copy:
+see `Scenario.resolved`)."""
 
 from __future__ import annotations
 
@@ -27,8 +28,6 @@ from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import (
     add_end_effector_frame,
     add_flange_payload,
-    joint_limits,
-    joint_names,
     make_arm_model_plant,
 )
 from nsimp_drake.control.law import NullSpaceImpedanceLaw
@@ -81,14 +80,16 @@ class DiagramHandles:
     loggers: dict[str, VectorLogSink]
     effects: EffectHandles
     q0: np.ndarray
+    scenario: Scenario  # the scenario as built: resolved, every per-arm default filled in
     monitor: SafetyMonitor | None = None  # None when the scenario turns it off
 
 
 def add_simulated_arm(plant: MultibodyPlant, scenario: Scenario) -> Frame:
-    """Adds the iiwa (masses perturbed if the scenario says so), frame E and the payload."""
-    add_arm_with_perturbed_masses(plant, scenario.plant_effects.mass_perturbation)
-    frame_E = add_end_effector_frame(plant, scenario.p_FE_F)
-    add_flange_payload(plant, scenario.plant.payload)
+    """Adds the scenario's arm (masses perturbed if the scenario says so), frame E and the payload."""
+    arm = scenario.load_arm()
+    add_arm_with_perturbed_masses(plant, scenario.plant_effects.mass_perturbation, arm=arm)
+    frame_E = add_end_effector_frame(plant, scenario.p_FE_F, arm=arm)
+    add_flange_payload(plant, scenario.plant.payload, arm=arm)
     return frame_E
 
 
@@ -105,13 +106,16 @@ def make_controller(scenario: Scenario, q0: np.ndarray, trajectory=None) -> Syst
 
     The joint-space baselines track a differential-IK joint reference of `trajectory`.
     """
+    scenario = scenario.resolved()
     config = scenario.controller
-    model_plant, model_frame_E = make_arm_model_plant(scenario.p_FE_F, config.model_payload)
+    arm = scenario.load_arm()
+    model_plant, model_frame_E = make_arm_model_plant(scenario.p_FE_F, config.model_payload,
+                                                      arm=arm)
     dynamics = ArmDynamics(model_plant, model_frame_E)
     if isinstance(config, NullSpaceImpedanceConfig):
         m = config.task_dimension
         basis = NullSpaceBasis.anchored_at(dynamics.jacobian(q0)[:m])
-        limits = config.limits.resolve(joint_limits(model_plant), config.period_s)
+        limits = config.limits.resolve(arm.limits, config.period_s)
         law = NullSpaceImpedanceLaw(dynamics, config.gains, m, config.estimator, basis,
                                     singularity=config.singularity, limits=limits)
         return NullSpaceImpedanceController(law, config.period_s)
@@ -131,8 +135,9 @@ def joint_reference(scenario: Scenario, dynamics: ArmDynamics, q0: np.ndarray, t
 
     It is kinematic, so runs that differ only in dynamics or controller share it.
     """
-    key = "\n".join((yaml_dump_typed(scenario.trajectory), repr(list(q0)),
-                     repr(list(scenario.preferred_posture())), repr(list(scenario.p_FE_F)),
+    key = "\n".join((yaml_dump_typed(scenario.arm), yaml_dump_typed(scenario.trajectory),
+                     repr(list(q0)), repr(list(scenario.preferred_posture())),
+                     repr(list(scenario.p_FE_F)),
                      yaml_dump_typed(scenario.controller.reference), repr(scenario.duration_s)))
     if key not in _JOINT_REFERENCES:
         _JOINT_REFERENCES[key] = make_joint_reference(
@@ -153,23 +158,28 @@ def check_path(scenario: Scenario, plant_dynamics: ArmDynamics, trajectory, q0: 
     checks = scenario.checks
     checks.validate()
     m = task_dimension(scenario.controller)
+    arm = scenario.load_arm()
     if not hasattr(trajectory, "end_time"):
         q = np.array(waypoint_solutions)
         poses = trajectory.waypoint_poses()
         check_sampled_path(plant_dynamics, poses.__getitem__, np.zeros(len(q)), q,
-                           np.zeros_like(q), m, checks)
+                           np.zeros_like(q), m, checks, arm.limits, arm.joint_names())
         return
     end_time = min(scenario.duration_s, trajectory.end_time())
     try:
         path = make_joint_reference(trajectory, plant_dynamics, q0, scenario.preferred_posture(),
                                     JointReferenceConfig(step_s=checks.sample_period_s),
-                                    end_time=max(end_time, checks.sample_period_s))
+                                    end_time=max(end_time, checks.sample_period_s),
+                                    task_dimension=m)
     except ValueError as error:
+        if "leaves the limits" not in str(error):
+            raise
         raise FieldError("trajectory", "a path the arm can follow within its joint position "
                          f"limits (differential IK every {checks.sample_period_s} s)", str(error)
                          ) from error
     check_sampled_path(plant_dynamics, lambda k: trajectory.sample(path.times[k]).X_WE(),
-                       path.times, path.q_knots, path.v_knots, m, checks)
+                       path.times, path.q_knots, path.v_knots, m, checks, arm.limits,
+                       arm.joint_names())
 
 
 def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
@@ -188,6 +198,8 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
     `waypoint_poses()` describe what it outputs.
     Raises ValueError for an invalid scenario, including an unreachable trajectory.
     """
+    scenario.validate()
+    scenario = scenario.resolved()
     builder = DiagramBuilder()
     # Unsampled output ports: a discrete update at t_k (the controller's estimator) must
     # read the plant's state x_k, as the torque it outputs does, not x_(k+1).
@@ -198,8 +210,6 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
     plant.set_name("plant")
     frame_E = add_simulated_arm(plant, scenario)
     plant.Finalize()
-    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-    scenario.validate((lower, upper))
 
     q0 = np.asarray(scenario.q0, float)
     plant_dynamics = make_plant_dynamics(scenario)
@@ -207,14 +217,14 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
     source = (PoseTrajectorySource(make_trajectory(scenario.trajectory, X_WE0))
               if trajectory_source is None else trajectory_source(X_WE0))
     trajectory = source.trajectory()
+    m = task_dimension(scenario.controller)
     solutions = check_poses_reachable(plant_dynamics.plant, plant_dynamics.frame_E,
-                                      trajectory.waypoint_poses(), q0)
+                                      trajectory.waypoint_poses(), q0, position_only=m < 6)
     if trajectory_source is None:  # a path known in advance (not a target moved live)
         check_path(scenario, plant_dynamics, trajectory, q0, solutions)
     source = builder.AddNamedSystem("trajectory", source)
     posture = builder.AddNamedSystem("posture", ConstantVectorSource(scenario.preferred_posture()))
     controller = builder.AddNamedSystem("controller", make_controller(scenario, q0, trajectory))
-    m = task_dimension(scenario.controller)
     disturbance_basis = NullSpaceBasis.anchored_at(plant_dynamics.jacobian(q0)[:m])
     disturbance = builder.AddNamedSystem(
         "disturbance",
@@ -232,7 +242,8 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
                "q_desired": posture.get_output_port()}
     if controller.HasInputPort("tau_external_measured"):
         model_plant, model_frame_E = make_arm_model_plant(scenario.p_FE_F,
-                                                          scenario.controller.model_payload)
+                                                          scenario.controller.model_payload,
+                                                          arm=scenario.load_arm())
         sensor = builder.AddNamedSystem("tau_ext_sensor", ExternalTorqueSensor(
             ArmDynamics(model_plant, model_frame_E), scenario.controller.period_s))
         builder.Connect(state, sensor.GetInputPort("state"))
@@ -279,12 +290,12 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
     diagram = builder.Build()
     diagram.set_name(scenario.name)
     return diagram, DiagramHandles(plant, frame_E, plant_dynamics, controller, source, disturbance,
-                                   loggers, effects, q0, monitor)
+                                   loggers, effects, q0, scenario, monitor)
 
 
 def make_safety_monitor(scenario: Scenario, plant_dynamics: ArmDynamics) -> SafetyMonitor:
-    """The scenario's safety monitor, on the simulated arm's own limits (its model's, even when
+    """The scenario's safety monitor, on the arm's limits (`Arm.limits`: its model's, even when
     the plant's torque limits are off) and the scenario's bounds."""
-    plant = plant_dynamics.plant
-    bounds = scenario.monitor.bounds(joint_limits(plant))
-    return SafetyMonitor(plant_dynamics, bounds, scenario.controller.period_s, joint_names(plant))
+    arm = scenario.load_arm()
+    return SafetyMonitor(plant_dynamics, scenario.monitor.bounds(arm.limits),
+                         scenario.controller.period_s, arm.joint_names())

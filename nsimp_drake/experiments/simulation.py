@@ -12,6 +12,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from nsimp_drake.control.model_terms import linear_first
 from nsimp_drake.control.nullspace import NullSpaceBasis, nullspace_inverse
 from nsimp_drake.control.orientation import orientation_error
+from nsimp_drake.control.singularity import nullspace_basis_at
 from nsimp_drake.experiments.diagram import DiagramHandles, make_diagram
 from nsimp_drake.experiments.run_log import DisturbanceWindow, RunLog
 from nsimp_drake.experiments.run_status import RunStatus
@@ -73,12 +74,17 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
     """Reads the loggers of a simulated diagram into a RunLog.
 
     Task errors and the null-space velocity ν are recomputed from the true plant state
-    (ν on a basis anchored at q0), so that every controller is measured the same way.
+    (ν on a basis anchored at q0, damped near singularities as the law's is), so that every
+    controller is measured the same way.
     """
     logs = {name: logger.FindLog(context) for name, logger in handles.loggers.items()}
     count = min(len(log.sample_times()) for log in logs.values())
-    t = logs["state"].sample_times()[:count]
     data = {name: log.data()[:, :count].T for name, log in logs.items()}
+    # A run the monitor stopped on a NaN ends at its last finite sample.
+    finite = np.all([np.all(np.isfinite(x), axis=1) for x in data.values()], axis=0)
+    count = max(1, int(np.argmin(finite))) if not finite.all() else count
+    t = logs["state"].sample_times()[:count]
+    data = {name: x[:count] for name, x in data.items()}
     n = handles.plant.num_positions()
     q, v = data["state"][:, :n], data["state"][:, n:]
 
@@ -86,8 +92,10 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
     trajectory = handles.trajectory_source.trajectory()
     dynamics = handles.plant_dynamics
     basis = NullSpaceBasis.anchored_at(dynamics.jacobian(handles.q0)[:m])
+    damping = getattr(scenario.controller, "singularity", None)  # our law's, else the default
     p_WE = np.empty((count, 3))
     p_WE_desired = np.empty((count, 3))
+    quat_WE = np.empty((count, 4))
     e_t = np.empty((count, m))
     e_v = np.empty((count, m))
     nu = np.empty((count, n - m))
@@ -96,13 +104,15 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
         X_WE = dynamics.pose(q[k])
         J = dynamics.jacobian(q[k])[:m]
         p_WE[k] = X_WE.translation()
+        quat_WE[k] = X_WE.rotation().ToQuaternion().wxyz()
         p_WE_desired[k] = desired.p_WE
         error = desired.p_WE - p_WE[k]
         if m == 6:
             error = np.concatenate((error, orientation_error(desired.R_WE, X_WE.rotation())))
         e_t[k] = error
         e_v[k] = linear_first(desired.V_WE)[:m] - J @ v[k]
-        nu[k] = nullspace_inverse(basis(J), dynamics.mass_matrix(q[k])) @ v[k]
+        B = dynamics.mass_matrix(q[k])
+        nu[k] = nullspace_inverse(nullspace_basis_at(basis, J, B, damping), B) @ v[k]
 
     windows = [DisturbanceWindow(d.name, d.start_s, min(d.start_s + d.duration_s, scenario.duration_s))
                for d in scenario.disturbances if d.start_s < scenario.duration_s]
@@ -115,5 +125,6 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
         effort_limits=handles.effects.effort_limits,
         position_limits=np.vstack((handles.plant.GetPositionLowerLimits(),
                                    handles.plant.GetPositionUpperLimits())),
+        quat_WE=quat_WE, velocity_limits=handles.plant.GetVelocityUpperLimits(),
         limit_activity=data.get("limit_activity"), status=status or RunStatus(),
     )

@@ -20,7 +20,7 @@ from pydrake.multibody.tree import Frame
 from pydrake.solvers import Solve
 
 from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import joint_names
+from nsimp_drake.control.limits import JointLimits
 from nsimp_drake.control.singularity import task_conditioning
 from nsimp_drake.validation import FieldError, check_flag, check_number, field_path
 
@@ -53,15 +53,17 @@ class PathChecksConfig:
 
 
 def solve_pose_ik(plant: MultibodyPlant, frame_E: Frame, X_WEd: RigidTransform, q_guess: np.ndarray,
-                  position_tolerance_m: float = 1e-4, angle_tolerance_rad: float = 1e-3
-                  ) -> np.ndarray | None:
-    """Joint positions [rad] within the limits that put E at X_WEd, or None if none is found."""
+                  position_tolerance_m: float = 1e-4, angle_tolerance_rad: float = 1e-3,
+                  position_only: bool = False) -> np.ndarray | None:
+    """Joint positions [rad] within the limits that put E at X_WEd (at its position only,
+    with `position_only`), or None if none is found."""
     ik = InverseKinematics(plant, with_joint_limits=True)
     p = X_WEd.translation()
     ik.AddPositionConstraint(frame_E, np.zeros(3), plant.world_frame(),
                              p - position_tolerance_m, p + position_tolerance_m)
-    ik.AddOrientationConstraint(frame_E, RigidTransform().rotation(), plant.world_frame(),
-                                X_WEd.rotation(), angle_tolerance_rad)
+    if not position_only:
+        ik.AddOrientationConstraint(frame_E, RigidTransform().rotation(), plant.world_frame(),
+                                    X_WEd.rotation(), angle_tolerance_rad)
     q = ik.q()
     ik.prog().AddQuadraticErrorCost(np.eye(len(q_guess)), q_guess, q)
     result = Solve(ik.prog(), q_guess)
@@ -69,15 +71,17 @@ def solve_pose_ik(plant: MultibodyPlant, frame_E: Frame, X_WEd: RigidTransform, 
 
 
 def check_poses_reachable(plant: MultibodyPlant, frame_E: Frame, poses: list[RigidTransform],
-                          q_start: np.ndarray, field_name: str = "trajectory") -> list[np.ndarray]:
+                          q_start: np.ndarray, field_name: str = "trajectory",
+                          position_only: bool = False) -> list[np.ndarray]:
     """Solves IK for each pose in turn, seeding each from the last; raises ValueError if one fails.
 
+    With `position_only` (a position-only task) only the positions must be reachable.
     Returns one joint configuration per pose.
     """
     solutions = []
     q_guess = np.asarray(q_start, float)
     for k, X_WEd in enumerate(poses):
-        q = solve_pose_ik(plant, frame_E, X_WEd, q_guess)
+        q = solve_pose_ik(plant, frame_E, X_WEd, q_guess, position_only=position_only)
         if q is None:
             raise ValueError(
                 f"{field_name}: pose {k} (p_WE = {np.round(X_WEd.translation(), 4).tolist()} m) is "
@@ -89,15 +93,16 @@ def check_poses_reachable(plant: MultibodyPlant, frame_E: Frame, poses: list[Rig
 
 
 def check_sampled_path(dynamics: ArmDynamics, poses, times: np.ndarray, q: np.ndarray,
-                       v: np.ndarray, m: int, config: PathChecksConfig,
-                       field_name: str = "trajectory") -> None:
+                       v: np.ndarray, m: int, config: PathChecksConfig, limits: JointLimits,
+                       joint_names: list[str], field_name: str = "trajectory") -> None:
     """Refuses, with a FieldError naming `field_name`, a sampled joint path that comes within
     `config.singularity_margin` of a singular configuration or exceeds the velocity limits.
 
     `times` (K,) [s], `q` (K, n) [rad] and `v` (K, n) [rad/s] sample the joint motion that
     follows the path; `poses(k)` is the desired pose of E at sample k (for the message);
-    `m` is the task size (6 pose, 3 position). The message names the time, the pose, the
-    joint and the margin.
+    `m` is the task size (6 pose, 3 position); `limits` and `joint_names` are the arm's
+    (`Arm.limits`, `Arm.joint_names()`). The message names the time, the pose, the joint
+    and the margin.
     """
     config.validate()
     if config.singularity_margin > 0.0:
@@ -116,15 +121,15 @@ def check_sampled_path(dynamics: ArmDynamics, poses, times: np.ndarray, q: np.nd
                 f"{np.round(q[k], 3).tolist()} rad), and its σ_min falls to {sigma[worst]:.3g} "
                 f"at t = {times[worst]:.3f} s", float(np.round(sigma[k], 5)))
     if config.joint_velocities:
-        limits = dynamics.plant.GetVelocityUpperLimits()
-        fraction = np.abs(v) / limits
+        speeds = limits.velocity
+        fraction = np.abs(v) / speeds
         k, i = np.unravel_index(int(np.argmax(fraction)), fraction.shape)
         if fraction[k, i] > config.joint_velocity_fraction:
             raise FieldError(
                 field_name,
                 f"a path whose joint speeds stay within {100 * config.joint_velocity_fraction:g} % "
                 "of the arm's velocity limits (checks.joint_velocity_fraction); "
-                f"{joint_names(dynamics.plant)[i]} reaches {abs(v[k, i]):.4g} rad/s, over its "
-                f"limit of {limits[i]:.4g} rad/s, at t = {times[k]:.3f} s, p_WE = "
+                f"{joint_names[i]} reaches {abs(v[k, i]):.4g} rad/s, over its "
+                f"limit of {speeds[i]:.4g} rad/s, at t = {times[k]:.3f} s, p_WE = "
                 f"{np.round(poses(k).translation(), 4).tolist()} m: speed / limit",
                 float(np.round(fraction[k, i], 4)))

@@ -12,8 +12,8 @@ from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from nsimp_drake.arms import iiwa14
 from nsimp_drake.control.nullspace import NullSpaceBasis, nullspace_inverse
+from nsimp_drake.control.singularity import nullspace_basis_at
 from nsimp_drake.controllers.configs import NullSpaceImpedanceConfig
 from nsimp_drake.experiments.diagram import DiagramHandles, make_diagram
 from nsimp_drake.experiments.scenario import Scenario
@@ -95,8 +95,12 @@ class InspectSession:
             self._target_source = InteractiveTargetSource(X_WE0, period_s=period)
             return self._target_source
 
+        arm = scenario.load_arm()
+        self._swivel_bodies = arm.swivel_bodies()
+
         def add_push(builder, plant):
-            self._push_system = builder.AddNamedSystem("elbow_push", ElbowPush(plant))
+            self._push_system = builder.AddNamedSystem(
+                "elbow_push", ElbowPush(plant, arm.elbow_body, arm.data.elbow_push_point))
             return [self._push_system.GetOutputPort("applied_spatial_force")]
 
         self.diagram, self.handles = make_diagram(scenario, meshcat, extra_spatial_forces=add_push,
@@ -121,7 +125,7 @@ class InspectSession:
         m = scenario.controller.task_dimension
         self._m = m
         self._basis = NullSpaceBasis.anchored_at(handles.plant_dynamics.jacobian(self.q0)[:m])
-        self._elbow_body = self.plant.GetBodyByName(iiwa14.ELBOW_BODY)
+        self._elbow_body = self.plant.GetBodyByName(arm.elbow_body)
         gains = scenario.controller.gains.matrices(self.n, m)
         self.K_q = np.diag(gains.K_q).copy()
         self.D_q = np.diag(gains.D_q).copy()
@@ -250,7 +254,7 @@ class InspectSession:
     def _push(self) -> None:
         magnitude = self.meshcat.GetSliderValue(SLIDER_PUSH_FORCE)
         duration = self.meshcat.GetSliderValue(SLIDER_PUSH_DURATION)
-        direction = swivel_direction(self.plant, self.plant_context)
+        direction = swivel_direction(self.plant, self.plant_context, self._swivel_bodies)
         force = magnitude * direction
         t = self.time
         self.push_system.start(self.push_context, t, force, duration)
@@ -310,7 +314,8 @@ class InspectSession:
         p_WE = dynamics.pose(q).translation().copy()
         p_d = self.target_source.current_sample(self.source_context).p_WE
         J = dynamics.jacobian(q)[: self._m]
-        nu = nullspace_inverse(self._basis(J), dynamics.mass_matrix(q)) @ v
+        B = dynamics.mass_matrix(q)
+        nu = nullspace_inverse(nullspace_basis_at(self._basis, J, B), B) @ v
         deviation = float(np.linalg.norm(p_d - p_WE))
         push_force = (self.push_system.force(self.push_context)
                       if self.push_system.is_active(self.push_context) else np.zeros(3))
