@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform
 
-from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.config import default_arm
+from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import NullSpaceImpedanceLaw, TaskReference

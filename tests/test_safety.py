@@ -16,8 +16,8 @@ import pytest
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 
-from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.config import default_arm
+from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.cli import main
 from nsimp_drake.control.safety import TRIP_KINDS, SafetyMonitorConfig, first_trip

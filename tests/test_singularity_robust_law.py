@@ -24,8 +24,8 @@ from hypothesis import strategies as st
 from law_fixture_states import FIELDS, FIXTURE, evaluate_all, fixture_inputs
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.config import default_arm
+from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import NullSpaceImpedanceLaw, TaskReference
