@@ -150,3 +150,20 @@ def test_cli_says_a_run_tripped_in_one_line_and_exits_3(tmp_path, capsys, diagra
     assert written["status"] == "tripped" and written["status_time_s"] == pytest.approx(0.3)
     with np.load(out / "log.npz") as data:
         assert data["t"][-1] == pytest.approx(0.3)
+
+
+def test_the_comparison_table_says_which_runs_tripped(tmp_path, diagrams_dir):
+    """A tripped run's cells cover it only up to the trip: the table says so under itself."""
+    from nsimp_drake.experiments.comparison import RUN_KINDS, load_comparison, write_tables
+
+    config = load_comparison(diagrams_dir / "seed_comparison.yaml")
+    results = {c.name: {v.name: {kind: {"status": "completed"} for kind in RUN_KINDS}
+                        for v in config.variants} for c in config.conditions}
+    tripped = {"status": "tripped", "status_time_s": 4.5,
+               "status_reason": "iiwa_joint_4 beyond its velocity limit"}
+    first = config.variants[0]
+    results[config.conditions[0].name][first.name]["tracking"] = tripped
+    write_tables(config, results, tmp_path)
+    text = (tmp_path / "comparison.md").read_text()
+    assert text.count("tripped at t = 4.500 s") == 1
+    assert f"- {first.label}, tracking: tripped at t = 4.500 s (iiwa_joint_4" in text

@@ -92,7 +92,7 @@ class Trip:
                                      "monitor.max_external_torque_Nm"), "|τ_ext|", "N m")}
         what, symbol, unit = text[self.kind]
         relation = "<" if self.kind == "position_limit" and self.value < self.bound else ">"
-        return f"{name} {what}: {symbol} = {self.value:.4g} {relation} {self.bound:.4g} {unit}"
+        return f"{name} {what}: {symbol} = {self.value:.6g} {relation} {self.bound:.6g} {unit}"
 
 
 def _first_beyond(values: np.ndarray, bounds: np.ndarray) -> int:

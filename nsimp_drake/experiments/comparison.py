@@ -240,6 +240,16 @@ def table_rows(config: ComparisonConfig, results: dict, condition: str) -> list[
     return rows
 
 
+def stopped_runs(config: ComparisonConfig, results: dict, condition: str) -> list[str]:
+    """One line per run of `condition` that did not complete (e.g. the safety monitor tripped
+    it): its cells cover the run up to where it stopped."""
+    return [f"{variant.label}, {kind}: {metrics['status']} at t = {metrics['status_time_s']:.3f} s "
+            f"({metrics['status_reason']}); its figures cover the run up to then"
+            for variant in config.variants for kind in RUN_KINDS
+            for metrics in [results[condition][variant.name][kind]]
+            if metrics.get("status", "completed") != "completed"]
+
+
 def write_tables(config: ComparisonConfig, results: dict, out_dir: Path) -> None:
     """Writes comparison.md, comparison.csv and comparison.json into `out_dir`."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -254,6 +264,9 @@ def write_tables(config: ComparisonConfig, results: dict, out_dir: Path) -> None
                          "|" + "---|" * len(rows[0])]
             markdown += ["| " + " | ".join(row) + " |" for row in rows[1:]]
             markdown.append("")
+            stopped = stopped_runs(config, results, condition.name)
+            if stopped:
+                markdown += [f"- {line}" for line in stopped] + [""]
             for variant in config.variants:
                 for kind in RUN_KINDS:
                     for key, value in results[condition.name][variant.name][kind].items():
@@ -278,3 +291,5 @@ def print_tables(config_path: str | Path, results: dict, emit=print) -> None:
             emit("  ".join(cell.ljust(width) for cell, width in zip(row, widths)))
             if k == 0:
                 emit("  ".join("-" * width for width in widths))
+        for line in stopped_runs(config, results, condition.name):
+            emit(f"  note: {line}")

@@ -53,6 +53,7 @@ Reusable pieces for live scenes (e.g. `inspect`) are in `viz.meshcat_items`: `ad
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
 from pydrake.geometry import Meshcat, MeshcatAnimation
@@ -97,9 +98,21 @@ def write_recording_html(log: RunLog, scenario: Scenario, path: Path, *, frame_r
     private Meshcat is used (it serves on a free local port while it lives; nothing
     waits for a browser).
     """
-    path = Path(path)
     if meshcat is None:
         meshcat = Meshcat()
+        try:
+            return _write_recording_html(log, scenario, Path(path), frame_rate_hz, meshcat)
+        finally:
+            # Drake's Meshcat must be destroyed on the thread that made it, and the replay's
+            # systems keep it in a reference cycle: collect it here, not in whichever thread
+            # (a worker's other thread, under Dask) the garbage collector runs next.
+            del meshcat
+            gc.collect()
+    return _write_recording_html(log, scenario, Path(path), frame_rate_hz, meshcat)
+
+
+def _write_recording_html(log: RunLog, scenario: Scenario, path: Path, frame_rate_hz: float,
+                          meshcat: Meshcat) -> Path:
     meshcat.Delete(ROOT)
     scene = add_scene_items(meshcat, log, scenario, frame_rate_hz=frame_rate_hz)
 
