@@ -268,8 +268,10 @@ def test_sdf_arm_and_package_url(tmp_path, arm_urdf):
 def test_a_relative_model_path_is_relative_to_the_scenario_file(tmp_path, arm_urdf):
     path = tmp_path / "scenarios" / "run.yaml"
     path.parent.mkdir()
+    # A valid scenario (a 4-joint arm takes a position-only task): loading also validates it.
     path.write_text("arm: !ArmModelFile {model: ../arm/test_arm.urdf, base_frame: base, "
-                    "flange_frame: flange, elbow_body: forearm}\n")
+                    "flange_frame: flange, elbow_body: forearm}\n"
+                    "controller: !NullSpaceImpedanceConfig {task_dimension: 3}\n")
     assert Path(load_scenario(path).arm.model) == arm_urdf.resolve()
 
 

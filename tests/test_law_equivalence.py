@@ -85,10 +85,10 @@ def with_estimator(law: NullSpaceImpedanceLaw, estimator: str) -> NullSpaceImped
 @pytest.fixture(scope="module")
 def closed_loop_inputs():
     """The controller's inputs at every tick of 3 s of the seed benchmark, collision at 1.5 s."""
-    scenario = load_scenario("diagrams/seed_benchmark.yaml",
-                             "{duration_s: 3.0, metrics_start_s: 0.5}")
+    scenario = load_scenario("diagrams/seed_benchmark.yaml", "{metrics_start_s: 0.5}")
     pulse = dataclasses.replace(scenario.disturbances[0], start_s=1.5)
-    scenario = dataclasses.replace(scenario, disturbances=[pulse])
+    # Cut to 3 s after the pulse moved: a pulse after the end is refused, not dropped.
+    scenario = dataclasses.replace(scenario, disturbances=[pulse], duration_s=3.0)
     inputs, controller = record_law_inputs(scenario)
     assert controller.law.limits is not None  # the run's law enforced them
     inputs = [dataclasses.replace(x, tau_previous=None) for x in inputs]

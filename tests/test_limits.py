@@ -239,7 +239,7 @@ def test_avoidance_keeps_the_joint_away_without_disturbing_the_hand(joint_limit_
 
 
 def test_metrics_report_every_limit_and_none_for_a_controller_without_them():
-    scenario = load_scenario("diagrams/collision.yaml", "duration_s: 0.3\nmetrics_start_s: 0.1")
+    scenario = load_scenario("diagrams/collision.yaml", "{duration_s: 0.3, metrics_start_s: 0.1, disturbances: []}")
     metrics = compute_metrics(simulate(scenario)[0], 0.1)
     assert list(metrics["limits"]) == list(LIMIT_NAMES)
     for name in LIMIT_NAMES:

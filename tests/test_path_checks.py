@@ -30,18 +30,19 @@ def test_a_path_to_a_singularity_is_refused_with_its_time_pose_and_margin(diagra
     assert error.path == "trajectory"
     text = str(error)
     assert "checks.singularity_margin" in text and ">= 0.1" in text
-    assert "at t = 2.290 s" in text and "p_WE = [0.6539, 0.1812, 0.9965] m" in text
-    assert 0.09 < error.value < 0.1 and "σ_min falls to 4.07e-07 at t = 5.500 s" in text
+    assert "got σ_min = 0.09884 at t = 2.290 s" in text
+    assert "p_WE = [0.6539, 0.1812, 0.9965] m" in text
+    assert "σ_min falls to 4.07e-07 at t = 5.500 s" in text
 
 
 def test_the_singularity_margin_check_reads_the_sampled_path(diagrams_dir):
     """Between the waypoints too: the seed benchmark passes at 0.1, and at 0.19 it is refused
     at a time between two waypoints (not at a corner, where the hand is at one)."""
     path = diagrams_dir / "seed_benchmark.yaml"
-    make_diagram(load_scenario(path, "{duration_s: 6.0, checks: {singularity_margin: 0.1}}"))
-    error = refusal(path, "{duration_s: 6.0, checks: {singularity_margin: 0.19}}")
+    make_diagram(load_scenario(path, "{duration_s: 6.5, checks: {singularity_margin: 0.1}}"))
+    error = refusal(path, "{duration_s: 6.5, checks: {singularity_margin: 0.19}}")
     corner_times = 0.5 + 1.7 * np.arange(8)
-    time_s = float(str(error).split("at t = ")[1].split(" s")[0])
+    time_s = float(str(error).split("at t = ")[1].split(" s")[0])  # where it enters the margin
     assert np.min(np.abs(corner_times - time_s)) > 0.05
 
 
@@ -51,11 +52,11 @@ def test_a_path_too_fast_for_the_joints_is_refused(diagrams_dir):
     error = refusal(diagrams_dir / "seed_benchmark.yaml", "trajectory: {segment_duration_s: 1.55}")
     assert error.path == "trajectory"
     text = str(error)
-    assert "iiwa_joint_4 reaches 1.338 rad/s, over its limit of 1.309 rad/s" in text
-    assert "checks.joint_velocity_fraction" in text and error.value == pytest.approx(1.0225)
+    assert "got iiwa_joint_4 at 102.2 % of its limit (1.338 rad/s against 1.309 rad/s" in text
+    assert "checks.joint_velocity_fraction" in text
     error = refusal(diagrams_dir / "seed_benchmark.yaml",
-                    "{duration_s: 6.0, checks: {joint_velocity_fraction: 0.9}}")
-    assert "iiwa_joint_4" in str(error) and 0.9 < error.value < 0.95
+                    "{duration_s: 6.5, checks: {joint_velocity_fraction: 0.9}}")
+    assert "within 90 % of" in str(error) and "got iiwa_joint_4 at 9" in str(error)
 
 
 @pytest.mark.parametrize("gains, period, field, bound", [

@@ -134,7 +134,7 @@ def test_a_big_push_trips_at_its_first_step_and_the_log_ends_there():
 
 
 def test_without_the_monitor_nothing_stops_the_run():
-    scenario = load_scenario("diagrams/collision.yaml", "{duration_s: 0.2, metrics_start_s: 0.1, monitor: {enabled: false}}")
+    scenario = load_scenario("diagrams/collision.yaml", "{duration_s: 0.2, metrics_start_s: 0.1, disturbances: [], monitor: {enabled: false}}")
     log, handles = simulate(scenario)
     assert handles.monitor is None and log.status.completed
 

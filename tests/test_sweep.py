@@ -220,7 +220,8 @@ runs: !Grid
 def test_bad_sweep_files_name_the_field(tmp_path, text, field):
     path = tmp_path / "bad.yaml"
     path.write_text(text.replace("X", str(DIAGRAMS / "collision.yaml")))
-    with pytest.raises(FieldError, match="^" + re.escape(field) + " must be"):
+    # The file, line and column first (where the value was written), then the field.
+    with pytest.raises(FieldError, match=r"^\S*bad\.yaml:\d+:\d+: " + re.escape(field) + " must be"):
         load_sweep(path)
 
 

@@ -10,6 +10,7 @@ mass perturbation: a body's default inertia cannot be changed once it is parsed)
 
 from __future__ import annotations
 
+import importlib.resources
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from pathlib import Path
@@ -20,8 +21,20 @@ from pydrake.multibody.plant import MultibodyPlant
 __all__ = ["MODELS_DIR", "file_joint_efforts", "make_parser", "model_format", "moving_links",
            "resolve_model", "scaled_inertia_text"]
 
-MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
-"""The project's `models/` folder, which holds the `nsimp_models` package."""
+
+
+def _models_dir() -> Path:
+    # Installed (wheel or editable), models/ is the data package nsimp_drake.models; a
+    # wheel is always unpacked on disk, so the resource is a real folder Drake can read.
+    try:
+        return Path(str(importlib.resources.files("nsimp_drake.models")))
+    except ModuleNotFoundError:  # a bare checkout on sys.path, never installed
+        return Path(__file__).resolve().parents[2] / "models"
+
+
+MODELS_DIR = _models_dir()
+"""The project's `models/` folder (installed as `nsimp_drake.models`): the `nsimp_models`
+package."""
 
 _DRAKE_XMLNS = "http://drake.mit.edu"
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
@@ -35,7 +48,7 @@ def make_parser(plant: MultibodyPlant, package_xml: str = "") -> Parser:
     ours = MODELS_DIR / "package.xml"
     if not ours.is_file():
         raise FileNotFoundError(
-            f"cannot find {ours}: install nsimp_drake from its source tree (pip install -e .)"
+            f"cannot find {ours}: the nsimp_drake install lacks its models; reinstall it"
         )
     parser = Parser(plant)
     parser.package_map().AddPackageXml(str(ours))

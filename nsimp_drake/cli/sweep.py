@@ -16,6 +16,7 @@ from nsimp_drake.experiments.sweep_results import (
     worst_runs,
     write_report,
 )
+from nsimp_drake.validation import check_integer
 from nsimp_drake.viz.sweep_plots import plot_sweep
 
 __all__ = ["add_sweep_arguments", "run_sweep_from_args"]
@@ -43,10 +44,10 @@ def run_sweep_from_args(args: argparse.Namespace) -> int:
     """Runs the sweep of parsed `add_sweep_arguments` arguments; returns the exit code."""
     from tqdm import tqdm
 
-    if args.workers is not None and args.workers < 0:
-        raise ValueError(f"--workers must be an integer >= 0, got {args.workers}")
-    if args.limit is not None and args.limit < 0:
-        raise ValueError(f"--limit must be an integer >= 0, got {args.limit}")
+    if args.workers is not None:
+        check_integer("--workers", args.workers, 0)
+    if args.limit is not None:
+        check_integer("--limit", args.limit, 0)
     bar: dict = {}
 
     def on_plan(total: int, to_run: int) -> None:

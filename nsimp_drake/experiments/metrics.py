@@ -27,6 +27,7 @@ import numpy as np
 from nsimp_drake.control.limits import LIMIT_NAMES
 from nsimp_drake.experiments.disturbance_metrics import disturbance_details
 from nsimp_drake.experiments.run_log import RunLog
+from nsimp_drake.experiments.run_status import RunStatus
 
 __all__ = ["compute_metrics", "metric_definitions", "write_metrics_json"]
 
@@ -226,14 +227,12 @@ def compute_metrics(log: RunLog, metrics_start_s: float = 1.0) -> dict[str, Any]
     not complete cover the log up to where it stopped.
 
     ``metrics_start_s`` starts the window of the RMS/peak metrics; it must lie within
-    [t[0], t[-1]] (ValueError otherwise), except for a run that stopped early (tripped,
-    failed, interrupted) before it, whose window is then its last sample. Disturbance
-    metrics use the look windows and ignore it. See :func:`metric_definitions` for the
-    definition of every key.
+    [t[0], t[-1]] (ValueError otherwise). Disturbance metrics use the look windows and
+    ignore it. See :func:`metric_definitions` for the definition of every key.
     """
     log.validate()
     if not log.status.completed:
-        metrics_start_s = min(metrics_start_s, float(log.t[-1]))
+        return _partial_metrics(log, metrics_start_s)
     _metrics_mask(log, metrics_start_s)  # Validates metrics_start_s.
     details = disturbance_details(log)
     return {
@@ -257,6 +256,30 @@ def compute_metrics(log: RunLog, metrics_start_s: float = 1.0) -> dict[str, Any]
         "limits": limits(log),
         "disturbances": details,
     }
+
+
+_WINDOW_METRICS = ("rms_position_error_m", "peak_position_error_m", "rms_orientation_error_rad",
+                   "rms_nu")
+
+
+def _partial_metrics(log: RunLog, metrics_start_s: float) -> dict[str, Any]:
+    """The metrics of a run that stopped early: those of its log up to the stop. A metrics
+    window it never reached, or a value that is not finite (it diverged), gives None."""
+    reached = metrics_start_s <= float(log.t[-1])
+    metrics = compute_metrics(log.replace(status=RunStatus()),
+                              metrics_start_s if reached else float(log.t[0]))
+    metrics.update(dict.fromkeys(() if reached else _WINDOW_METRICS))
+    return {**log.status.as_metrics(), **{key: _finite_or_none(value) for key, value
+                                           in metrics.items() if not key.startswith("status")}}
+
+
+def _finite_or_none(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    finite = not isinstance(value, (float, np.floating)) or math.isfinite(value)
+    return value if finite else None
 
 
 # --------------------------------------------------------------------------- json

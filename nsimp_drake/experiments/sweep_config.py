@@ -11,7 +11,8 @@ variant, condition and task) and either
   for the mass perturbation and the noise. Run k uses base k mod len(bases) and the seed
   `seed + k`, and is reproduced from that seed alone.
 
-Loaded with Drake's `yaml_load_typed` (unknown keys are errors), then `validate()`.
+Loaded with Drake's `yaml_load_typed` (unknown keys are errors, named with their line, see
+`experiments.yaml_input`), then `validate()`.
 """
 
 # No `from __future__ import annotations`: yaml_load_typed reads real annotation types.
@@ -20,8 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Union
 
-from pydrake.common.yaml import yaml_load_typed
-
+from nsimp_drake.experiments.yaml_input import YamlLocations, load_typed, read_text_file
 from nsimp_drake.validation import (
     FieldError,
     check_choice,
@@ -176,10 +176,10 @@ class SweepConfig:
 
 
 def load_sweep(path: str | Path) -> SweepConfig:
-    """Reads a sweep file (unknown keys are an error) and validates it."""
-    try:
-        config = yaml_load_typed(schema=SweepConfig, filename=str(path))
-    except RuntimeError as error:
-        raise RuntimeError(f"{path}: {error}") from error
-    config.validate()
+    """Reads a sweep file (unknown keys are an error) and validates it; FieldError naming the
+    file, line and field otherwise."""
+    locations = YamlLocations(str(path))
+    config = load_typed(SweepConfig, read_text_file(path, "sweep"), str(path), locations=locations)
+    with locations.blaming():
+        config.validate()
     return config

@@ -23,6 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from nsimp_drake.validation import FieldError
+
 __all__ = ["SUMMARY_METRICS", "ResultsStore", "is_unstable", "reproduce_command", "summarize",
            "worst_runs", "write_report"]
 
@@ -63,7 +65,7 @@ class ResultsStore:
     def open(cls, directory: str | Path, run_ids: list[str], sweep_text: str) -> "ResultsStore":
         """Opens (or starts) the results of the sweep whose plan is `run_ids`.
 
-        Raises ValueError naming `--out` if the folder holds another sweep's results.
+        Raises FieldError naming `--out` if the folder holds another sweep's results.
         """
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
@@ -72,8 +74,9 @@ class ResultsStore:
         plan_path = directory / PLAN_JSON
         if plan_path.exists():
             if json.loads(plan_path.read_text()) != plan:
-                raise ValueError(f"--out {directory} holds the results of another sweep (or of "
-                                 "another version of this sweep file); choose a new --out")
+                raise FieldError("--out", "a new folder, or this sweep's own (a rerun runs only "
+                                 "what is missing)", str(directory), "it holds the results of "
+                                 "another sweep, or of another version of this sweep file")
         else:
             _write_atomically(plan_path, json.dumps(plan).encode("utf-8"))
         store = cls(directory, run_ids)

@@ -22,7 +22,7 @@ from pydrake.solvers import Solve
 from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.control.limits import JointLimits
 from nsimp_drake.control.singularity import task_conditioning
-from nsimp_drake.validation import FieldError, check_flag, check_number, field_path
+from nsimp_drake.validation import FieldError, Verbatim, check_flag, check_number, field_path
 
 __all__ = ["PathChecksConfig", "check_poses_reachable", "check_sampled_path", "solve_pose_ik"]
 
@@ -73,7 +73,7 @@ def solve_pose_ik(plant: MultibodyPlant, frame_E: Frame, X_WEd: RigidTransform, 
 def check_poses_reachable(plant: MultibodyPlant, frame_E: Frame, poses: list[RigidTransform],
                           q_start: np.ndarray, field_name: str = "trajectory",
                           position_only: bool = False) -> list[np.ndarray]:
-    """Solves IK for each pose in turn, seeding each from the last; raises ValueError if one fails.
+    """Solves IK for each pose in turn, seeding each from the last; raises FieldError if one fails.
 
     With `position_only` (a position-only task) only the positions must be reachable.
     Returns one joint configuration per pose.
@@ -83,10 +83,9 @@ def check_poses_reachable(plant: MultibodyPlant, frame_E: Frame, poses: list[Rig
     for k, X_WEd in enumerate(poses):
         q = solve_pose_ik(plant, frame_E, X_WEd, q_guess, position_only=position_only)
         if q is None:
-            raise ValueError(
-                f"{field_name}: pose {k} (p_WE = {np.round(X_WEd.translation(), 4).tolist()} m) is "
-                "unreachable for the arm within its joint limits"
-            )
+            raise FieldError(field_name, "a path of poses the arm reaches within its joint limits",
+                             Verbatim(f"pose {k} at p_WE = {np.round(X_WEd.translation(), 4).tolist()} m"),
+                             "unreachable")
         solutions.append(q)
         q_guess = q
     return solutions
@@ -114,12 +113,12 @@ def check_sampled_path(dynamics: ArmDynamics, poses, times: np.ndarray, q: np.nd
             k, worst = int(inside[0]), int(np.argmin(sigma))
             raise FieldError(
                 field_name,
-                f"a path that keeps σ_min(J B^-1/2) >= {config.singularity_margin:g} "
-                "(checks.singularity_margin; 0 turns the check off), away from singular "
-                f"configurations; it comes within that margin at t = {times[k]:.3f} s, at "
-                f"p_WE = {np.round(poses(k).translation(), 4).tolist()} m (q = "
-                f"{np.round(q[k], 3).tolist()} rad), and its σ_min falls to {sigma[worst]:.3g} "
-                f"at t = {times[worst]:.3f} s", float(np.round(sigma[k], 5)))
+                f"a path that keeps σ_min(J B^-1/2) >= {config.singularity_margin:g} away from "
+                "singular configurations (checks.singularity_margin; 0 turns the check off)",
+                Verbatim(f"σ_min = {sigma[k]:.4g} at t = {times[k]:.3f} s"),
+                f"p_WE = {np.round(poses(k).translation(), 4).tolist()} m, q = "
+                f"{np.round(q[k], 3).tolist()} rad; σ_min falls to {sigma[worst]:.3g} at "
+                f"t = {times[worst]:.3f} s")
     if config.joint_velocities:
         speeds = limits.velocity
         fraction = np.abs(v) / speeds
@@ -128,8 +127,7 @@ def check_sampled_path(dynamics: ArmDynamics, poses, times: np.ndarray, q: np.nd
             raise FieldError(
                 field_name,
                 f"a path whose joint speeds stay within {100 * config.joint_velocity_fraction:g} % "
-                "of the arm's velocity limits (checks.joint_velocity_fraction); "
-                f"{joint_names[i]} reaches {abs(v[k, i]):.4g} rad/s, over its "
-                f"limit of {speeds[i]:.4g} rad/s, at t = {times[k]:.3f} s, p_WE = "
-                f"{np.round(poses(k).translation(), 4).tolist()} m: speed / limit",
-                float(np.round(fraction[k, i], 4)))
+                "of the arm's velocity limits (checks.joint_velocity_fraction)",
+                Verbatim(f"{joint_names[i]} at {100 * fraction[k, i]:.1f} % of its limit"),
+                f"{abs(v[k, i]):.4g} rad/s against {speeds[i]:.4g} rad/s, at t = {times[k]:.3f} s, "
+                f"p_WE = {np.round(poses(k).translation(), 4).tolist()} m")

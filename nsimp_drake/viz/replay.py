@@ -53,13 +53,13 @@ Reusable pieces for live scenes (e.g. `inspect`) are in `viz.meshcat_items`: `ad
 
 from __future__ import annotations
 
-import gc
 from pathlib import Path
 
 from pydrake.geometry import Meshcat, MeshcatAnimation
 
 from nsimp_drake.experiments.run_log import RunLog
 from nsimp_drake.experiments.scenario import Scenario
+from nsimp_drake.viz.meshcat_host import replay_meshcat
 from nsimp_drake.viz.meshcat_items import (
     ACTUAL_PATH,
     ARM_PREFIX,
@@ -94,25 +94,13 @@ def write_recording_html(log: RunLog, scenario: Scenario, path: Path, *, frame_r
 
     `scenario` is the one that produced the log: it gives the model (tool point, payload),
     the disturbances and the desired orientation. With `meshcat` given, the scene is drawn
-    into it: everything under ``/nsimp`` and its recording are replaced. Otherwise a
-    private Meshcat is used (it serves on a free local port while it lives; nothing
-    waits for a browser).
+    into it: everything under ``/nsimp`` and its recording are replaced. Otherwise the
+    process's replay Meshcat is used (`viz.meshcat_host.replay_meshcat`: one server on
+    localhost, reused and cleared; nothing waits for a browser).
     """
+    path = Path(path)
     if meshcat is None:
-        meshcat = Meshcat()
-        try:
-            return _write_recording_html(log, scenario, Path(path), frame_rate_hz, meshcat)
-        finally:
-            # Drake's Meshcat must be destroyed on the thread that made it, and the replay's
-            # systems keep it in a reference cycle: collect it here, not in whichever thread
-            # (a worker's other thread, under Dask) the garbage collector runs next.
-            del meshcat
-            gc.collect()
-    return _write_recording_html(log, scenario, Path(path), frame_rate_hz, meshcat)
-
-
-def _write_recording_html(log: RunLog, scenario: Scenario, path: Path, frame_rate_hz: float,
-                          meshcat: Meshcat) -> Path:
+        meshcat = replay_meshcat()
     meshcat.Delete(ROOT)
     scene = add_scene_items(meshcat, log, scenario, frame_rate_hz=frame_rate_hz)
 
