@@ -1,4 +1,8 @@
-"""Shared pytest setup: headless plotting, reproducible property tests, scenario helpers."""
+"""Shared pytest setup: headless plotting, reproducible property tests, scenario helpers,
+and a cache folder of the session's own (tests never write to the user's cache)."""
+
+import os
+import tempfile
 
 import matplotlib
 
@@ -16,6 +20,11 @@ settings.register_profile("explore", derandomize=False)
 settings.load_profile("default")
 
 REPO = Path(__file__).resolve().parents[1]
+
+# Set before any test builds a diagram (and inherited by the worker processes it starts):
+# the joint references the tests compute are cached for this session only.
+_SESSION_CACHE = tempfile.TemporaryDirectory(prefix="nsimp_drake_test_cache_")
+os.environ["NSIMP_DRAKE_CACHE_DIR"] = _SESSION_CACHE.name
 
 
 @pytest.fixture

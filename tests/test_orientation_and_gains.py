@@ -87,3 +87,27 @@ def test_seed_gain_table_reads_D_nu_as_5_I_r():
 def test_gains_must_be_positive_definite(value):
     with pytest.raises(ValueError, match=r"controller\.gains\.K_I\[0\] must be a number > 0, got "):
         NullSpaceImpedanceGains(K_I=[value]).matrices(7, 6)
+
+
+def test_batched_errors_equal_the_one_at_a_time_ones_at_every_angle():
+    """`orientation_errors` (logs) equals `orientation_error` to rounding, including near π
+    (where the quaternion comes from the diagonal, not the trace) and at zero error."""
+    from nsimp_drake.control.orientation import axis_angle_matrices, orientation_errors
+
+    rng = np.random.default_rng(3)
+    axes = rng.normal(size=(600, 3))
+    axes /= np.linalg.norm(axes, axis=1)[:, None]
+    angles = np.concatenate((rng.uniform(-np.pi, np.pi, 594), [0.0, 1e-9, np.pi - 1e-6,
+                                                                np.pi - 1e-3, 3.0, -3.1]))
+    R_d = axis_angle_matrices(axes, angles)
+    for k in (0, 1, 595, 599):
+        np.testing.assert_allclose(R_d[k], RotationMatrix(AngleAxis(angles[k], axes[k])).matrix(),
+                                   atol=1e-15)
+    R_e = axis_angle_matrices(axes[::-1], rng.uniform(-np.pi, np.pi, 600))
+    R_e[:3] = R_d[:3]  # zero error
+    R_e[594:] = np.eye(3)  # the error is R_d itself: angles up to π − 1e-6
+    batched = orientation_errors(R_d, R_e)
+    one_at_a_time = np.array([orientation_error(RotationMatrix(a), RotationMatrix(b))
+                              for a, b in zip(R_d, R_e)])
+    np.testing.assert_allclose(batched, one_at_a_time, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(batched[:3], 0.0)

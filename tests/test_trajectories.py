@@ -550,3 +550,58 @@ def test_source_outputs_follow_time_in_a_simulation(default_traj):
     assert log.sample_times().size >= 30
     for t, p in zip(log.sample_times(), log.data().T):
         np.testing.assert_allclose(p, default_traj.sample(t).p_WE, atol=1e-12)
+
+
+def test_source_samples_the_trajectory_once_per_time(default_traj):
+    """Every port reads one cached sample: 4 ports at one time, one sample; a new time, another."""
+    calls = []
+
+    class Counting:
+        def sample(self, t):
+            calls.append(t)
+            return default_traj.sample(t)
+
+    system = PoseTrajectorySource(Counting())
+    context = system.CreateDefaultContext()
+    for t in (0.7, 2.0):
+        context.SetTime(t)
+        for name in PORTS:
+            system.GetOutputPort(name).Eval(context)
+    assert calls == [0.7, 2.0]
+
+
+def test_sample_many_equals_sample_at_every_time(default_traj):
+    """The vectorized sampling (used for logs) gives `sample`'s values to rounding, the holds
+    exactly, including before the start, at every corner, on segment ends and after the end."""
+    times = np.concatenate((np.linspace(-1.0, default_traj.end_time() + 1.0, 4001),
+                            default_traj.corner_times(), default_traj.corner_times() + 1e-12,
+                            [default_traj.start_time(), default_traj.end_time()]))
+    batch = default_traj.sample_many(times)
+    for k, t in enumerate(times):
+        s = default_traj.sample(t)
+        for got, want in ((batch.p_WE[k], s.p_WE), (batch.R_WE[k], s.R_WE.matrix()),
+                          (batch.V_WE[k], s.V_WE), (batch.A_WE[k], s.A_WE)):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-14, err_msg=f"t = {t}")
+        if t <= default_traj.start_time() or t >= default_traj.end_time():
+            assert np.array_equal(batch.p_WE[k], s.p_WE) and not batch.V_WE[k].any()
+    with pytest.raises(ValueError, match="finite"):
+        default_traj.sample_many([0.0, np.nan])
+
+
+def test_sample_poses_falls_back_to_sample_for_any_trajectory(default_traj):
+    from nsimp_drake.tasks.hold_pose import ConstantPoseTrajectory, HoldPoseConfig
+    from nsimp_drake.tasks.pose_sample import sample_poses
+
+    class Plain:  # only `sample`, as the live target of `inspect` has
+        def sample(self, t):
+            return default_traj.sample(t)
+
+    times = np.linspace(0.0, 3.0, 31)
+    fallback, vectorized = sample_poses(Plain(), times), sample_poses(default_traj, times)
+    for field in ("p_WE", "R_WE", "V_WE", "A_WE"):
+        np.testing.assert_allclose(getattr(fallback, field), getattr(vectorized, field), atol=1e-14)
+    hold = ConstantPoseTrajectory(HoldPoseConfig([0.1, 0.0, 0.0], [0.0, 0.2, 0.0]),
+                                  default_traj.X_WE_start())
+    held = sample_poses(hold, times)
+    assert held.R_WE.shape == (31, 3, 3)
+    np.testing.assert_array_equal(held.p_WE, np.tile(hold.sample(0.0).p_WE, (31, 1)))

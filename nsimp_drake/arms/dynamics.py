@@ -134,3 +134,11 @@ class ArmDynamics:
             B[i] = self.plant.CalcMassMatrix(self._context)
             J_angular_first[i] = self._jacobian_angular_first()
         return B, linear_first(J_angular_first, axis=1)
+
+    def poses_in_world(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """X_WE at each row of `points` (k, n) [rad]: p_WE (k, 3) [m] and R_WE (k, 3, 3)."""
+        X = np.empty((len(points), 3, 4))
+        for i, q in enumerate(points):
+            self.plant.SetPositions(self._context, q)
+            X[i] = self.frame_E.CalcPoseInWorld(self._context).GetAsMatrix34()
+        return X[:, :, 3], X[:, :, :3]

@@ -16,13 +16,19 @@ from pydrake.math import RigidTransform
 
 __all__ = ["ArmModel", "DynamicsTerms", "linear_first"]
 
+_LINEAR_FIRST = np.array([3, 4, 5, 0, 1, 2])
+
 
 def linear_first(angular_first: np.ndarray, axis: int = 0) -> np.ndarray:
     """Reorders the 6 entries along `axis` (the rows by default) of a Drake spatial vector/matrix
     [ω; v] into [v; ω]; e.g. axis=1 for a stack of Jacobians (k, 6, n)."""
-    head = (slice(None),) * axis
-    linear, angular = angular_first[(*head, slice(3, 6))], angular_first[(*head, slice(0, 3))]
-    return np.concatenate((linear, angular), axis=axis)
+    # One `take`: the same entries as concatenating the two halves, at a fraction of the
+    # cost (this runs several times per control tick). The copy keeps the input's memory
+    # order, as concatenation does (Drake returns Jacobians column-major), so that the
+    # products computed from it round exactly as before.
+    if angular_first.flags.f_contiguous and not angular_first.flags.c_contiguous:
+        return angular_first.T.take(_LINEAR_FIRST, axis=angular_first.ndim - 1 - axis).T
+    return angular_first.take(_LINEAR_FIRST, axis=axis)
 
 
 @dataclass(frozen=True)

@@ -28,3 +28,44 @@ def orientation_error(R_WEd: RotationMatrix, R_WE: RotationMatrix) -> np.ndarray
 def orientation_potential(R_WEd: RotationMatrix, R_WE: RotationMatrix, stiffness: float) -> float:
     """V_o = 4 k_o (1 − η) [J for k_o in N m/rad]: V̇_o = k_o e_oᵀ (ω_d − ω_e)."""
     return 4.0 * stiffness * (1.0 - error_quaternion(R_WEd, R_WE)[0])
+
+
+def axis_angle_matrices(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """exp(θ [k]×) (k, 3, 3) for unit axes (k, 3) and angles θ (k,) [rad], by Rodrigues'
+    formula in the arrangement of Eigen's AngleAxis::toRotationMatrix."""
+    sin_axis, c = np.sin(angles)[:, None] * axes, np.cos(angles)
+    R = ((1.0 - c)[:, None] * axes)[:, :, None] * axes[:, None, :]  # (1 − c) k kᵀ
+    R[:, [0, 1, 2], [0, 1, 2]] += c[:, None]
+    for row, column, sign, component in ((0, 1, -1, 2), (0, 2, 1, 1), (1, 2, -1, 0)):
+        R[:, row, column] += sign * sin_axis[:, component]
+        R[:, column, row] -= sign * sin_axis[:, component]
+    return R
+
+
+def error_quaternions(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
+    """`error_quaternion` for stacks of rotation matrices (k, 3, 3): (k, 4), η ≥ 0.
+
+    Each quaternion comes from the largest of 4η², 4ε_x², 4ε_y², 4ε_z² (read off the trace
+    and the diagonal of R_d R_eᵀ), so it is accurate to rounding at every angle.
+    """
+    R = R_WEd @ np.swapaxes(R_WE, -1, -2)
+    trace = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
+    # 4 × (η², ε_x², ε_y², ε_z²), and the products 4 η ε_i and 4 ε_i ε_j from R's off-diagonal.
+    squares = np.stack((1.0 + trace, 1.0 + 2.0 * R[:, 0, 0] - trace,
+                        1.0 + 2.0 * R[:, 1, 1] - trace, 1.0 + 2.0 * R[:, 2, 2] - trace), axis=1)
+    w_x, w_y, w_z = R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]
+    x_y, x_z, y_z = R[:, 0, 1] + R[:, 1, 0], R[:, 0, 2] + R[:, 2, 0], R[:, 1, 2] + R[:, 2, 1]
+    rows = np.stack((
+        np.stack((squares[:, 0], w_x, w_y, w_z), axis=1),
+        np.stack((w_x, squares[:, 1], x_y, x_z), axis=1),
+        np.stack((w_y, x_y, squares[:, 2], y_z), axis=1),
+        np.stack((w_z, x_z, y_z, squares[:, 3]), axis=1)), axis=1)  # row i = 4 q_i q
+    largest = np.argmax(squares, axis=1)
+    picked = rows[np.arange(len(R)), largest]
+    quaternion = picked / np.sqrt(squares[np.arange(len(R)), largest])[:, None] / 2.0
+    return np.where(quaternion[:, :1] < 0.0, -quaternion, quaternion)
+
+
+def orientation_errors(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
+    """`orientation_error` for stacks of rotation matrices (k, 3, 3): e_o (k, 3)."""
+    return 2.0 * error_quaternions(R_WEd, R_WE)[:, 1:]

@@ -44,6 +44,7 @@ class ControlStepSystem(LeafSystem):
                                                      AbstractValue.Make(RigidTransform()))
         self._V_port = self.DeclareVectorInputPort("V_WE_desired", 6)
         self._q_d_port = self.DeclareVectorInputPort("q_desired", n)
+        self._zeros = np.zeros(2 * n)
         self._step_cache = None
 
     def _declare_step(self, calc: Callable[[Context], object], tickets: set) -> None:
@@ -79,7 +80,9 @@ class ControlStepSystem(LeafSystem):
     def _joint_state(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         """(q [rad], q̇ [rad/s]) from `estimated_state`; ValueError on NaN or inf."""
         x = self._state_port.Eval(context)
-        if not np.all(np.isfinite(x)):
+        # x · 0 is 0 when every entry is finite and NaN when one is NaN or ±inf: the same
+        # test as np.isfinite(x).all(), a few times cheaper (it runs every tick).
+        if not x.dot(self._zeros) == 0.0:
             raise ValueError(
                 f"estimated_state holds NaN or inf at t = {context.get_time():.4f} s: {x}"
             )

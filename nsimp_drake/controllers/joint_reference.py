@@ -34,7 +34,8 @@ from nsimp_drake.control.model_terms import linear_first
 from nsimp_drake.control.orientation import orientation_error
 from nsimp_drake.controllers.configs import JointReferenceConfig
 
-__all__ = ["JointReference", "make_joint_reference", "differential_ik_velocity"]
+__all__ = ["JointReference", "make_joint_reference", "joint_reference_from_knots",
+           "differential_ik_velocity"]
 
 
 @dataclass(frozen=True)
@@ -160,11 +161,19 @@ def make_joint_reference(trajectory, dynamics: ArmDynamics, q0, q_d,
         raise ValueError("the differential IK diverged (non-finite q_ref); check the trajectory")
 
     _check_limits(dynamics, times, q_knots)
+    return joint_reference_from_knots(times, q_knots, v_knots, config)
+
+
+def joint_reference_from_knots(times: np.ndarray, q_knots: np.ndarray, v_knots: np.ndarray,
+                               config: JointReferenceConfig) -> JointReference:
+    """The reference through the knots (t_k [s], q_k [rad], q̇_k [rad/s]), (K,), (K, n), (K, n).
+
+    What `make_joint_reference` returns for the knots it integrated: the same knots give
+    the same reference (e.g. knots read back from a cache).
+    """
     q_ref = PiecewisePolynomial.CubicHermite(times, q_knots.T, v_knots.T)
-    q_dot = q_ref.derivative(1)
-    q_ddot = q_ref.derivative(2)
-    return JointReference(q=q_ref, q_dot=q_dot, q_ddot=q_ddot, times=times, q_knots=q_knots,
-                          v_knots=v_knots, config=config)
+    return JointReference(q=q_ref, q_dot=q_ref.derivative(1), q_ddot=q_ref.derivative(2),
+                          times=times, q_knots=q_knots, v_knots=v_knots, config=config)
 
 
 def _check_limits(dynamics: ArmDynamics, times: np.ndarray, q_knots: np.ndarray) -> None:

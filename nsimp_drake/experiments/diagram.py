@@ -6,7 +6,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import (
@@ -29,7 +28,7 @@ from nsimp_drake.arms.model_file import (
     add_flange_payload,
     make_arm_model_plant,
 )
-from nsimp_drake.control.law import NullSpaceImpedanceLaw
+from nsimp_drake.control.law import ESTIMATORS_NEEDING_TAU_EXT, NullSpaceImpedanceLaw
 from nsimp_drake.control.nullspace import NullSpaceBasis
 from nsimp_drake.controllers.cartesian_impedance_controller import (
     CartesianImpedanceController,
@@ -45,10 +44,10 @@ from nsimp_drake.controllers.joint_inverse_dynamics_controller import (
     make_joint_inverse_dynamics_controller,
 )
 from nsimp_drake.controllers.joint_pid_controller import make_joint_pid_controller
-from nsimp_drake.controllers.joint_reference import JointReference, make_joint_reference
 from nsimp_drake.controllers.null_space_impedance_controller import (
     NullSpaceImpedanceController,
 )
+from nsimp_drake.experiments.joint_reference_cache import joint_reference
 from nsimp_drake.experiments.scenario import Scenario
 from nsimp_drake.plant.effects_wiring import EffectHandles, apply_plant_effects
 from nsimp_drake.plant.external_force_disturbance import ExternalForceDisturbance
@@ -60,7 +59,6 @@ from nsimp_drake.tasks.trajectories import make_trajectory
 
 # Outputs logged when the controller has them; errors and ν are recomputed from the true state.
 LOGGED_CONTROLLER_OUTPUTS = ("tau", "gamma")
-_JOINT_REFERENCES: dict[str, JointReference] = {}
 
 
 @dataclass
@@ -115,22 +113,6 @@ def make_controller(scenario: Scenario, q0: np.ndarray, trajectory=None) -> Syst
     if isinstance(config, JointInverseDynamicsConfig):
         return make_joint_inverse_dynamics_controller(config, model_plant, reference)
     raise TypeError(f"unknown controller config {type(config).__name__}")
-
-
-def joint_reference(scenario: Scenario, dynamics: ArmDynamics, q0: np.ndarray, trajectory
-                    ) -> JointReference:
-    """The differential-IK joint reference of a joint-space baseline, cached per task.
-
-    It is kinematic, so runs that differ only in dynamics or controller share it.
-    """
-    key = "\n".join((yaml_dump_typed(scenario.trajectory), repr(list(q0)),
-                     repr(list(scenario.preferred_posture())), repr(list(scenario.p_FE_F)),
-                     yaml_dump_typed(scenario.controller.reference), repr(scenario.duration_s)))
-    if key not in _JOINT_REFERENCES:
-        _JOINT_REFERENCES[key] = make_joint_reference(
-            trajectory, dynamics, q0, scenario.preferred_posture(), scenario.controller.reference,
-            end_time=scenario.duration_s)
-    return _JOINT_REFERENCES[key]
 
 
 def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
@@ -189,7 +171,9 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
                "V_WE_desired": source.GetOutputPort("V_WE_desired"),
                "A_WE_desired": source.GetOutputPort("A_WE_desired"),
                "q_desired": posture.get_output_port()}
-    if controller.HasInputPort("tau_external_measured"):
+    # Only where the law reads it: its periodic update costs every tick of every run.
+    if (isinstance(scenario.controller, NullSpaceImpedanceConfig)
+            and scenario.controller.estimator in ESTIMATORS_NEEDING_TAU_EXT):
         model_plant, model_frame_E = make_arm_model_plant(scenario.p_FE_F,
                                                           scenario.controller.model_payload)
         sensor = builder.AddNamedSystem("tau_ext_sensor", ExternalTorqueSensor(

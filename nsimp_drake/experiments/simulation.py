@@ -11,11 +11,15 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from nsimp_drake.control.model_terms import linear_first
 from nsimp_drake.control.nullspace import NullSpaceBasis, nullspace_inverse
-from nsimp_drake.control.orientation import orientation_error
+from nsimp_drake.control.orientation import orientation_errors
 from nsimp_drake.experiments.diagram import DiagramHandles, make_diagram
 from nsimp_drake.experiments.run_log import DisturbanceWindow, RunLog
 from nsimp_drake.experiments.scenario import Scenario, task_dimension
 from nsimp_drake.plant.measurement_noise import seed_noise
+from nsimp_drake.tasks.pose_sample import sample_poses
+
+# Log samples per batch of the recomputed errors and ν (memory ∝ chunk, not duration).
+_LOG_CHUNK = 2048
 
 
 def simulate(scenario: Scenario, meshcat: Meshcat | None = None, graphviz_path: Path | None = None
@@ -34,13 +38,19 @@ def simulate(scenario: Scenario, meshcat: Meshcat | None = None, graphviz_path: 
     context = simulator.get_mutable_context()
     if meshcat is not None:
         meshcat.StartRecording()
-    wall_start = time.perf_counter()
-    simulator.Initialize()
-    simulator.AdvanceTo(scenario.duration_s)
-    wall_time = time.perf_counter() - wall_start
+    wall_time, _ = advance(simulator, scenario.duration_s)
     if meshcat is not None:
         meshcat.StopRecording()
     return collect_log(scenario, handles, diagram, context, wall_time), handles
+
+
+def advance(simulator: Simulator, duration_s: float) -> tuple[float, float]:
+    """Initializes `simulator` and advances it to `duration_s` [s]; returns the wall-clock and
+    this process's CPU time it took [s] (the realtime factor is `duration_s` / wall-clock)."""
+    wall_start, cpu_start = time.perf_counter(), time.process_time()
+    simulator.Initialize()
+    simulator.AdvanceTo(duration_s)
+    return time.perf_counter() - wall_start, time.process_time() - cpu_start
 
 
 def make_simulator(scenario: Scenario, diagram, handles: DiagramHandles) -> Simulator:
@@ -51,6 +61,11 @@ def make_simulator(scenario: Scenario, diagram, handles: DiagramHandles) -> Simu
     handles.plant.SetPositions(handles.plant.GetMyMutableContextFromRoot(context), handles.q0)
     seed_noise(diagram, context, scenario.plant_effects.noise)
     return simulator
+
+
+def _times(matrices: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Row k: matrices[k] @ vectors[k], for (k, a, b) and (k, b)."""
+    return np.einsum("kab,kb->ka", matrices, vectors)
 
 
 def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, wall_time_s: float
@@ -68,26 +83,26 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
     q, v = data["state"][:, :n], data["state"][:, n:]
 
     m = task_dimension(scenario.controller)
-    trajectory = handles.trajectory_source.trajectory()
     dynamics = handles.plant_dynamics
     basis = NullSpaceBasis.anchored_at(dynamics.jacobian(handles.q0)[:m])
+    desired = sample_poses(handles.trajectory_source.trajectory(), t)
     p_WE = np.empty((count, 3))
-    p_WE_desired = np.empty((count, 3))
     e_t = np.empty((count, m))
     e_v = np.empty((count, m))
     nu = np.empty((count, n - m))
-    for k in range(count):
-        desired = trajectory.sample(t[k])
-        X_WE = dynamics.pose(q[k])
-        J = dynamics.jacobian(q[k])[:m]
-        p_WE[k] = X_WE.translation()
-        p_WE_desired[k] = desired.p_WE
-        error = desired.p_WE - p_WE[k]
+    # In chunks, so that the batched null-space basis stays a few MB whatever the duration.
+    for start in range(0, count, _LOG_CHUNK):
+        chunk = slice(start, start + _LOG_CHUNK)
+        p_WE[chunk], R_WE = dynamics.poses_in_world(q[chunk])
+        B, J = dynamics.mass_matrices_and_jacobians(q[chunk])
+        J = J[:, :m]
+        error = desired.p_WE[chunk] - p_WE[chunk]
         if m == 6:
-            error = np.concatenate((error, orientation_error(desired.R_WE, X_WE.rotation())))
-        e_t[k] = error
-        e_v[k] = linear_first(desired.V_WE)[:m] - J @ v[k]
-        nu[k] = nullspace_inverse(basis(J), dynamics.mass_matrix(q[k])) @ v[k]
+            error = np.concatenate((error, orientation_errors(desired.R_WE[chunk], R_WE)), axis=1)
+        e_t[chunk] = error
+        e_v[chunk] = linear_first(desired.V_WE[chunk], axis=1)[:, :m] - _times(J, v[chunk])
+        nu[chunk] = _times(nullspace_inverse(basis(J), B), v[chunk])
+    p_WE_desired = desired.p_WE
 
     windows = [DisturbanceWindow(d.name, d.start_s, min(d.start_s + d.duration_s, scenario.duration_s))
                for d in scenario.disturbances if d.start_s < scenario.duration_s]

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-__all__ = ["PoseSample"]
+__all__ = ["PoseSample", "PoseSamples", "sample_poses"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,3 +31,30 @@ class PoseSample:
     def X_WE(self) -> RigidTransform:
         """The pose as a RigidTransform (R_WE, p_WE)."""
         return RigidTransform(self.R_WE, self.p_WE)
+
+
+@dataclass(frozen=True, eq=False)
+class PoseSamples:
+    """`PoseSample` at k times, as arrays: p_WE (k, 3) [m], R_WE (k, 3, 3) (rotation
+    matrices), V_WE and A_WE (k, 6), Drake-ordered [ω; v] and [α; a] in W."""
+
+    p_WE: np.ndarray
+    R_WE: np.ndarray
+    V_WE: np.ndarray
+    A_WE: np.ndarray
+
+
+def sample_poses(trajectory, times) -> PoseSamples:
+    """`trajectory.sample(t)` at each of `times` [s] (k,), as arrays.
+
+    Uses the trajectory's vectorized `sample_many(times)` when it has one (the same values
+    to rounding), else samples one time after another.
+    """
+    times = np.atleast_1d(np.asarray(times, float))
+    if hasattr(trajectory, "sample_many"):
+        return trajectory.sample_many(times)
+    samples = [trajectory.sample(t) for t in times]
+    return PoseSamples(np.array([s.p_WE for s in samples]).reshape(-1, 3),
+                       np.array([s.R_WE.matrix() for s in samples]).reshape(-1, 3, 3),
+                       np.array([s.V_WE for s in samples]).reshape(-1, 6),
+                       np.array([s.A_WE for s in samples]).reshape(-1, 6))

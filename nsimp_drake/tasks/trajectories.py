@@ -30,8 +30,9 @@ import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
+from nsimp_drake.control.orientation import axis_angle_matrices
 from nsimp_drake.tasks.hold_pose import ConstantPoseTrajectory, HoldPoseConfig
-from nsimp_drake.tasks.pose_sample import PoseSample
+from nsimp_drake.tasks.pose_sample import PoseSample, PoseSamples
 from nsimp_drake.validation import (
     FieldError,
     check_integer,
@@ -135,13 +136,14 @@ def quintic_time_scaling(tau: float) -> tuple[float, float, float]:
     """Minimum-jerk scaling s and its derivatives with respect to tau.
 
     Args:
-        tau: normalized time, clamped to [0, 1] [-].
+        tau: normalized time, clamped to [0, 1] [-]; or an array of them.
 
     Returns:
         (s, ds/dtau, d2s/dtau2), where s goes from 0 to 1 and both
-        derivatives are zero at tau = 0 and tau = 1.
+        derivatives are zero at tau = 0 and tau = 1 (arrays for an array).
     """
-    tau = min(max(float(tau), 0.0), 1.0)
+    tau = (np.clip(tau, 0.0, 1.0) if isinstance(tau, np.ndarray)
+           else min(max(float(tau), 0.0), 1.0))
     t2 = tau * tau
     t3 = t2 * tau
     s = t3 * (10.0 + tau * (-15.0 + 6.0 * tau))
@@ -228,6 +230,9 @@ class WaypointPoseTrajectory:
                 )
             )
         self._segments = segments
+        # The segments as arrays (p_start, dp, R_start, axis_W, angle), for `sample_many`.
+        self._stacked_segments = tuple(np.array(values) for values in zip(*(
+            (seg.p_start, seg.dp, seg.R_start.matrix(), seg.axis_W, seg.angle) for seg in segments)))
         self._T = float(config.segment_duration_s)
         self._t_start = float(config.start_hold_s)
         self._num_segments_total = int(config.laps) * len(segments)
@@ -356,14 +361,33 @@ class WaypointPoseTrajectory:
             A_WE=np.concatenate([alpha, a]),
         )
 
+    def sample_many(self, times) -> PoseSamples:
+        """`sample` at each of `times` [s] (k,), vectorized: the same values to rounding."""
+        t = np.atleast_1d(np.asarray(times, dtype=float))
+        if not np.all(np.isfinite(t)):
+            raise ValueError(f"times must be finite, got {t}")
+        u = (t - self._t_start) / self._T
+        j = np.clip(np.floor(u), 0, self._num_segments_total - 1).astype(np.intp)
+        s, ds_dtau, d2s_dtau2 = quintic_time_scaling(u - j)
+        s_dot, s_ddot = ds_dtau / self._T, d2s_dtau2 / (self._T * self._T)
+        i = j % len(self._segments)
+        p_start, dp, R_start, axis, angle = (stacked[i] for stacked in self._stacked_segments)
+        # A zero angle gives exp(0) = I exactly, so R = R_start and ω = α = 0, as in `sample`.
+        R = axis_angle_matrices(axis, s * angle) @ R_start
+        w = angle[:, None] * axis
+        p = p_start + s[:, None] * dp
+        V = np.concatenate((s_dot[:, None] * w, s_dot[:, None] * dp), axis=1)
+        A = np.concatenate((s_ddot[:, None] * w, s_ddot[:, None] * dp), axis=1)
+        # The holds, exactly as `sample` gives them: the start pose, which is also the final one.
+        hold = (t <= self._t_start) | (t >= self._t_end)
+        X = self._waypoint_poses[self._num_segments_total % len(self._segments)]
+        p[hold], R[hold], V[hold], A[hold] = X.translation(), X.rotation().matrix(), 0.0, 0.0
+        return PoseSamples(p, R, V, A)
+
 
 def sample_path(traj: WaypointPoseTrajectory, times) -> np.ndarray:
     """Positions p_WE [m] at the given times [s], as an array of shape (len(times), 3)."""
-    times = np.atleast_1d(np.asarray(times, dtype=float))
-    out = np.empty((times.shape[0], 3))
-    for k, t in enumerate(times):
-        out[k] = traj.sample(t).p_WE
-    return out
+    return traj.sample_many(times).p_WE
 
 
 def make_trajectory(config: "WaypointTrajectoryConfig | HoldPoseConfig", X_WE_start: RigidTransform):
