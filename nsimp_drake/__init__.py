@@ -22,6 +22,7 @@ from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.arms.payload import PayloadConfig
 from nsimp_drake.cli import main
+from nsimp_drake.cli.bench import main as benchmark_main
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import ControlStep, NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.model_terms import DynamicsTerms, linear_first
@@ -31,7 +32,6 @@ from nsimp_drake.controllers.configs import NullSpaceImpedanceConfig
 from nsimp_drake.controllers.null_space_impedance_controller import (
     NullSpaceImpedanceController,
 )
-from nsimp_drake.experiments.benchmark import main as benchmark_main
 from nsimp_drake.experiments.comparison import load_comparison, run_comparison
 from nsimp_drake.experiments.diagram import DiagramHandles, make_diagram
 from nsimp_drake.experiments.metrics import compute_metrics, write_metrics_json

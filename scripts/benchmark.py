@@ -1,15 +1,17 @@
 #!/usr/bin/env python3
-"""Time one control tick: our law, its LeafSystem, Drake's InverseDynamicsController, the floor.
+"""The speed benchmark, the same as `nsimp-drake bench`: ticks, realtime factors, scaling.
 
-Records the controller's inputs along a run of the scenario (default: the seed benchmark),
-then times every kind of tick on those same states in this one process and prints a table
-of medians, p90 and p99 [µs] with the ratios to Drake's controller. A benchmark to run by
-hand, not a test.
+In one process: the realtime factor of the scenario (default: the seed benchmark) for our
+controller and the joint inverse-dynamics baseline; every kind of control tick (our law,
+its LeafSystem, Drake's InverseDynamicsController, the floor of bare Drake calls) on the
+states of one run, as medians, p90 and p99 [µs]; the law's tick on synthetic chains of 7
+to 20 joints. Writes benchmark.json, benchmark.md and benchmark.png. A benchmark to run
+by hand, not a test.
 
 Usage:
-  python scripts/benchmark.py --quick                 # 7 s of the run, every 5th tick
-  python scripts/benchmark.py --clock cpu --json ticks.json
-  python scripts/benchmark.py diagrams/seed_benchmark.yaml --set "controller: {task_dimension: 3}"
+  python scripts/benchmark.py --out runs/bench
+  python scripts/benchmark.py --out runs/bench --quick --clock cpu
+  python scripts/benchmark.py diagrams/seed_benchmark.yaml --out runs/bench3 --set "controller: {task_dimension: 3}"
 """
 
 import sys

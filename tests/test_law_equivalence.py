@@ -30,7 +30,7 @@ from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import ESTIMATORS, NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.nullspace import NullSpaceBasis
-from nsimp_drake.experiments.benchmark import LawInput, record_law_inputs
+from nsimp_drake.experiments.benchmark_recording import LawInput, record_law_inputs
 from nsimp_drake.experiments.scenario import load_scenario
 
 TOLERANCE = 1e-9
@@ -81,8 +81,8 @@ def closed_loop_inputs():
                              "{duration_s: 3.0, metrics_start_s: 0.5}")
     pulse = dataclasses.replace(scenario.disturbances[0], start_s=1.5)
     scenario = dataclasses.replace(scenario, disturbances=[pulse])
-    inputs, controller = record_law_inputs(scenario)
-    return inputs, controller.law
+    recording = record_law_inputs(scenario)
+    return recording.inputs, recording.controller.law
 
 
 def test_closed_loop_run_covers_motion_and_the_collision(closed_loop_inputs):

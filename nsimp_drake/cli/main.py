@@ -5,6 +5,7 @@ Usage:
   nsimp-drake inspect diagrams/interactive.yaml [--duration 10]
   nsimp-drake run diagrams/seed_benchmark.yaml --out runs/seed
   nsimp-drake run diagrams/collision.yaml --out runs/collision --duration 5 --graphviz
+  nsimp-drake bench --out runs/bench [--quick]
 
 `inspect` runs the closed loop live in Meshcat (it prints the URL to open): sliders set the
 null-space stiffness and damping and move the hand's target, buttons push the elbow, reset
@@ -26,6 +27,7 @@ import json
 import sys
 from pathlib import Path
 
+from nsimp_drake.cli.bench import add_bench_arguments, run_bench_from_args
 from nsimp_drake.cli.run import run_scenario_file, write_replay
 from nsimp_drake.experiments.comparison import print_tables, run_comparison
 from nsimp_drake.viz.comparison_plots import plot_comparison
@@ -50,6 +52,7 @@ def _parser() -> argparse.ArgumentParser:
                          help="shorten every run to this many seconds (for a quick look)")
     compare.add_argument("--workers", type=int, default=None, help="parallel processes")
     compare.add_argument("--no-replays", action="store_true", help="skip the recording.html files")
+    add_bench_arguments(commands.add_parser("bench", help="the speed benchmark"))
     inspect = commands.add_parser(
         "inspect", help="run the closed loop live in Meshcat (sliders, push, reset)")
     add_inspect_arguments(inspect)
@@ -68,6 +71,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"wrote {args.out}/")
         elif args.command == "inspect":
             return run_inspect_from_args(args)
+        elif args.command == "bench":
+            return run_bench_from_args(args)
         elif args.command == "compare":
             results = run_comparison(args.comparison, args.out, args.duration, args.workers,
                                      replay_writer=None if args.no_replays else write_replay)

@@ -1,0 +1,58 @@
+"""`nsimp-drake bench`: the speed benchmark (ticks, realtime factors, scaling with n).
+
+A benchmark to run by hand, not a test: it prints figures and never asserts them. All of
+it runs in this one process (see `nsimp_drake.experiments.benchmark_report`); it takes
+about a minute on 2 cores (`--quick`: about 20 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from nsimp_drake.experiments.benchmark import CLOCKS
+from nsimp_drake.experiments.benchmark_report import (
+    format_benchmark_table,
+    run_benchmark,
+    write_benchmark_json,
+)
+from nsimp_drake.viz.benchmark_plots import plot_benchmark
+
+__all__ = ["add_bench_arguments", "main", "run_bench_from_args"]
+
+
+def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of `bench` (shared by `nsimp-drake bench` and `scripts/benchmark.py`)."""
+    parser.add_argument("scenario", nargs="?", type=Path,
+                        default=Path("diagrams/seed_benchmark.yaml"),
+                        help="scenario whose run gives the states (default: the seed benchmark)")
+    parser.add_argument("--out", type=Path, required=True,
+                        help="output folder: benchmark.json, benchmark.md, benchmark.png")
+    parser.add_argument("--set", dest="overrides", default=None, help="YAML overrides of the scenario")
+    parser.add_argument("--quick", action="store_true",
+                        help="7 s runs (through the collision at 6 s), every 5th tick, fewer chain states")
+    parser.add_argument("--every", type=int, default=None, help="keep every k-th tick (default 10)")
+    parser.add_argument("--rounds", type=int, default=3, help="passes over the states per kind")
+    parser.add_argument("--clock", choices=sorted(CLOCKS), default="wall",
+                        help="the clock of the top-level figures (the other is also reported)")
+
+
+def run_bench_from_args(args: argparse.Namespace) -> int:
+    """Runs the benchmark of `args`, writes its files, prints its table."""
+    result = run_benchmark(args.scenario, args.overrides, args.quick, args.every, args.rounds,
+                           args.clock)
+    table = format_benchmark_table(result)
+    path = write_benchmark_json(result, args.out)
+    (args.out / "benchmark.md").write_text(table + "\n")
+    plot_benchmark(result, args.out)
+    print(table)
+    print(f"wrote {path}, {args.out / 'benchmark.md'} and {args.out / 'benchmark.png'}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`scripts/benchmark.py`: the same as `nsimp-drake bench`."""
+    parser = argparse.ArgumentParser(prog="benchmark", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_bench_arguments(parser)
+    return run_bench_from_args(parser.parse_args(argv))

@@ -1,0 +1,82 @@
+"""The states a tick benchmark replays: our controller's inputs along a closed-loop run."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from nsimp_drake.control.law import NullSpaceImpedanceLaw, TaskReference
+from nsimp_drake.controllers.null_space_impedance_controller import (
+    NullSpaceImpedanceController,
+)
+from nsimp_drake.experiments.diagram import make_diagram
+from nsimp_drake.experiments.scenario import Scenario
+from nsimp_drake.experiments.simulation import make_simulator
+
+__all__ = ["LawInput", "Recording", "record_law_inputs"]
+
+
+@dataclass(frozen=True)
+class LawInput:
+    """The arguments of one `NullSpaceImpedanceLaw.evaluate` call (units as there), at t [s]."""
+
+    t: float
+    q: np.ndarray
+    v: np.ndarray
+    reference: TaskReference
+    estimator_state: np.ndarray
+    tau_ext_measured: np.ndarray | None
+    K_q: np.ndarray | None
+    D_q: np.ndarray | None
+
+    def evaluate(self, law: NullSpaceImpedanceLaw):
+        """`law.evaluate` on these arguments."""
+        return law.evaluate(self.q, self.v, self.reference, self.estimator_state,
+                            self.tau_ext_measured, K_q=self.K_q, D_q=self.D_q)
+
+
+@dataclass(frozen=True)
+class Recording:
+    """What `record_law_inputs` keeps of a run: the inputs, the run's controller (its law is
+    `controller.law`), the desired-pose trajectory and the preferred posture q_d [rad]."""
+
+    inputs: list[LawInput]
+    controller: NullSpaceImpedanceController
+    trajectory: object
+    q_d: np.ndarray
+
+
+def record_law_inputs(scenario: Scenario, every: int = 1) -> Recording:
+    """Simulates `scenario` (a null-space impedance controller) and records every `every`-th tick."""
+    diagram, handles = make_diagram(scenario)
+    controller = handles.controller
+    if not isinstance(controller, NullSpaceImpedanceController):
+        raise ValueError(f"scenario {scenario.name!r} does not run the null-space impedance law")
+    law = controller.law
+    evaluate = law.evaluate
+    recorded = []
+
+    def recording_evaluate(q, v, reference, estimator_state, tau_ext_measured=None, K_q=None,
+                           D_q=None):
+        def copy(x):
+            return None if x is None else np.array(x, float)
+        # One evaluation per tick (the cache serves the update and the outputs).
+        t = len(recorded) * controller.period_s
+        # Copies: an input port's value may live in memory the diagram reuses or frees.
+        kept = TaskReference(RigidTransform(reference.X_WEd), copy(reference.V_WEd),
+                             copy(reference.A_WEd), copy(reference.q_d))
+        recorded.append(LawInput(t, copy(q), copy(v), kept, copy(estimator_state),
+                                 copy(tau_ext_measured), copy(K_q), copy(D_q)))
+        return evaluate(q, v, reference, estimator_state, tau_ext_measured, K_q=K_q, D_q=D_q)
+
+    law.evaluate = recording_evaluate  # shadows the method on this instance only
+    try:
+        simulator = make_simulator(scenario, diagram, handles)
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.duration_s)
+    finally:
+        del law.evaluate
+    return Recording(recorded[::every], controller, handles.trajectory_source.trajectory(),
+                     scenario.preferred_posture())

@@ -1,0 +1,121 @@
+"""The whole benchmark behind `nsimp-drake bench`, in one process: ticks, realtime, scaling.
+
+`run_benchmark` measures, in this order:
+
+1. the realtime factor of the scenario (the seed benchmark by default) with its own
+   controller and with the joint inverse-dynamics baseline in its place: simulated time
+   over the wall-clock time of `Simulator.Initialize` + `AdvanceTo`, exactly as
+   `metrics.json` defines it (building the diagram, including the baseline's joint
+   reference, and collecting the log are outside), and the same over this process's CPU
+   time, which leaves out the time other processes hold a core;
+2. the controller's inputs along a run of the scenario (`record_law_inputs`), then every
+   kind of tick on those states (`tick_benchmark`), with the wall clock and with the CPU
+   clock (the primary clock's figures at the top level, the other's under `<clock>_clock`);
+3. the law's tick on synthetic chains of 7 to 20 joints (`benchmark_scaling`).
+
+It also keeps the load averages before and after, and the versions it ran on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+import json
+import os
+import platform
+from pathlib import Path
+
+from nsimp_drake.controllers.configs import JointInverseDynamicsConfig
+from nsimp_drake.experiments.benchmark import format_tick_table, tick_benchmark
+from nsimp_drake.experiments.benchmark_recording import record_law_inputs
+from nsimp_drake.experiments.benchmark_scaling import SCALING_JOINTS, scaling_benchmark
+from nsimp_drake.experiments.diagram import make_diagram
+from nsimp_drake.experiments.scenario import Scenario, load_scenario
+from nsimp_drake.experiments.simulation import advance, make_simulator
+
+__all__ = ["format_benchmark_table", "realtime_factors", "run_benchmark", "write_benchmark_json"]
+
+QUICK_DURATION_S = 7.0  # through the seed benchmark's collision at 6 s
+
+
+def realtime_factors(scenario: Scenario) -> dict:
+    """`realtime_factor` and `realtime_factor_cpu`, each {ours, joint_inverse_dynamics}."""
+    wall, cpu = {}, {}
+    for name, controller in (("ours", scenario.controller),
+                             ("joint_inverse_dynamics", JointInverseDynamicsConfig())):
+        run = dataclasses.replace(scenario, controller=controller)
+        diagram, handles = make_diagram(run)
+        wall_s, cpu_s = advance(make_simulator(run, diagram, handles), run.duration_s)
+        wall[name], cpu[name] = run.duration_s / wall_s, run.duration_s / cpu_s
+    return {"realtime_factor": wall, "realtime_factor_cpu": cpu,
+            "realtime_factor_ratio": wall["joint_inverse_dynamics"] / wall["ours"],
+            "realtime_duration_s": scenario.duration_s}
+
+
+def run_benchmark(scenario_path: str | Path = "diagrams/seed_benchmark.yaml",
+                  overrides: str | None = None, quick: bool = False, every: int | None = None,
+                  rounds: int = 3, clock: str = "wall", scaling_joints=SCALING_JOINTS,
+                  progress=print) -> dict:
+    """Everything of the module docstring, as one dict (the content of benchmark.json).
+
+    `quick` shortens the runs to 7 s, keeps every 5th tick and times fewer chain states;
+    otherwise the whole scenario, every `every`-th tick (default 10).
+    """
+    scenario = load_scenario(scenario_path, overrides)
+    if quick:
+        scenario = dataclasses.replace(scenario, duration_s=min(QUICK_DURATION_S,
+                                                                scenario.duration_s))
+    result = {"scenario": str(scenario_path), "overrides": overrides, "quick": quick,
+              "load_average_before": list(os.getloadavg()), "platform": _platform()}
+    progress(f"realtime factors: {scenario.duration_s:g} s of {scenario_path}, ours and joint "
+             "inverse dynamics")
+    result |= realtime_factors(scenario)
+    progress("recording the controller's inputs along a run")
+    recording = record_law_inputs(scenario, every or (5 if quick else 10))
+    other = "cpu" if clock == "wall" else "wall"
+    progress(f"timing {len(recording.inputs)} states × {rounds} rounds, {clock} clock")
+    result |= tick_benchmark(recording, rounds, clock)
+    progress(f"timing them again, {other} clock")
+    result[f"{other}_clock"] = tick_benchmark(recording, rounds, other)
+    progress(f"scaling: chains of {', '.join(map(str, scaling_joints))} joints")
+    result |= scaling_benchmark(scaling_joints, 50 if quick else 200, rounds, clock)
+    result["load_average_after"] = list(os.getloadavg())
+    return result
+
+
+def _platform() -> dict:
+    versions = {name: importlib.metadata.version(name) for name in ("drake", "numpy")}
+    return {"python": platform.python_version(), "machine": platform.machine(),
+            "cpus": os.cpu_count(), **versions}
+
+
+def write_benchmark_json(result: dict, out_dir: str | Path) -> Path:
+    """Writes `benchmark.json` into `out_dir` (created); returns its path."""
+    path = Path(out_dir) / "benchmark.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(result, indent=2) + "\n")
+    return path
+
+
+def format_benchmark_table(result: dict) -> str:
+    """The benchmark as Markdown: the tick table, the realtime factors, the scaling."""
+    other = "cpu" if result["clock"] == "wall" else "wall"
+    wall, cpu = result["realtime_factor"], result["realtime_factor_cpu"]
+    rows = result["scaling"]
+    lines = [format_tick_table(result, result[f"{other}_clock"]), "",
+             "| realtime factor of the run | ours | joint inverse dynamics | ratio |",
+             "|---|---|---|---|",
+             (f"| wall clock (as metrics.json) | {wall['ours']:.2f} | "
+              f"{wall['joint_inverse_dynamics']:.2f} | {result['realtime_factor_ratio']:.2f} |"),
+             (f"| CPU time of this process | {cpu['ours']:.2f} | "
+              f"{cpu['joint_inverse_dynamics']:.2f} | "
+              f"{cpu['joint_inverse_dynamics'] / cpu['ours']:.2f} |"), "",
+             "| joints n | " + " | ".join(str(row["n"]) for row in rows) + " |",
+             "|---|" + "---|" * len(rows),
+             "| law median [µs] | " + " | ".join(f"{row['median_us']:.0f}" for row in rows) + " |",
+             "",
+             (f"Scaling exponent (median ∝ n^b): b = {result['scaling_exponent']:.2f}. Load "
+              f"average {result['load_average_before'][0]:.2f} before, "
+              f"{result['load_average_after'][0]:.2f} after "
+              f"({result['platform']['cpus']} cores).")]
+    return "\n".join(lines)
