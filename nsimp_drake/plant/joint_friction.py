@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -55,6 +56,10 @@ class JointFriction(LeafSystem):
         super().__init__()
         config.validate(num_joints)
         self._config = copy.deepcopy(config)
+        # The coefficients as arrays once, not converted from lists at every tick.
+        self._coefficients = dataclasses.replace(
+            self._config, viscous=np.asarray(config.viscous, float),
+            coulomb=np.asarray(config.coulomb, float))
         self._n = num_joints
         self._state_port = self.DeclareVectorInputPort("state", 2 * num_joints)
         self.DeclareVectorOutputPort(
@@ -68,4 +73,4 @@ class JointFriction(LeafSystem):
 
     def _CalcGeneralizedForce(self, context, output: BasicVector) -> None:
         v = np.asarray(self._state_port.Eval(context))[self._n:]
-        output.SetFromVector(friction_torque(v, self._config))
+        output.SetFromVector(friction_torque(v, self._coefficients))
