@@ -63,7 +63,9 @@ def tick_benchmark(recording: Recording, rounds: int = 3, clock: str = "wall") -
 
     Also `ratio_<kind>_to_drake` (of medians, against `drake_inverse_dynamics`),
     `ratio_leaf_with_sources_to_joint_inverse_dynamics_diagram`, `p99_over_median` per
-    kind, and how it was measured (`states`, `rounds`, `clock`, n, m, the estimator).
+    kind, `min_of_rounds_tick_us` (per kind, the percentiles over the states of each
+    state's fastest round), and how it was measured (`states`, `rounds`, `clock`, n, m,
+    the estimator).
     """
     law = recording.controller.law
     samples = time_kinds(make_timers(recording), rounds, CLOCKS[clock])
@@ -81,6 +83,11 @@ def tick_benchmark(recording: Recording, rounds: int = 3, clock: str = "wall") -
     result["p99_over_median"] = {
         kind: result[f"{kind}_tick_us"]["p99"] / result[f"{kind}_tick_us"]["median"]
         for kind in TICK_KINDS}
+    # Per state, the fastest of the rounds: what is left when other processes did not get in
+    # the way (the spread the code itself has over the states).
+    result["min_of_rounds_tick_us"] = {
+        kind: percentiles(np.reshape(samples[kind], (rounds, -1)).min(axis=0))
+        for kind in TICK_KINDS}
     return result
 
 
@@ -92,13 +99,15 @@ def format_tick_table(result: dict, other: dict | None = None) -> str:
     extra = "" if other is None else f" median, {other['clock']} clock [µs] |"
     lines = [title, "",
              "| tick | median [µs] | p90 [µs] | p99 [µs] | median / Drake IDC | p99 / median |"
-             + extra, "|---|---|---|---|---|---|" + ("---|" if other else "")]
+             " p99 / median, fastest round per state |" + extra,
+             "|---|---|---|---|---|---|---|" + ("---|" if other else "")]
     drake = result["drake_inverse_dynamics_tick_us"]["median"]
     for kind in TICK_KINDS:
-        figures = result[f"{kind}_tick_us"]
+        figures, fastest = result[f"{kind}_tick_us"], result["min_of_rounds_tick_us"][kind]
         line = (f"| {kind} | {figures['median']:.1f} | {figures['p90']:.1f} | "
                 f"{figures['p99']:.1f} | {figures['median'] / drake:.2f} | "
-                f"{result['p99_over_median'][kind]:.2f} |")
+                f"{result['p99_over_median'][kind]:.2f} | "
+                f"{fastest['p99'] / fastest['median']:.2f} |")
         if other is not None:
             line += f" {other[f'{kind}_tick_us']['median']:.1f} |"
         lines.append(line)

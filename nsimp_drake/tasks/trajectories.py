@@ -32,7 +32,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from nsimp_drake.control.orientation import axis_angle_matrices
 from nsimp_drake.tasks.hold_pose import ConstantPoseTrajectory, HoldPoseConfig
-from nsimp_drake.tasks.pose_sample import PoseSample, PoseSamples
+from nsimp_drake.tasks.pose_sample import PoseSample, PoseSamples, sample_poses
 from nsimp_drake.validation import (
     FieldError,
     check_integer,
@@ -387,7 +387,7 @@ class WaypointPoseTrajectory:
 
 def sample_path(traj: WaypointPoseTrajectory, times) -> np.ndarray:
     """Positions p_WE [m] at the given times [s], as an array of shape (len(times), 3)."""
-    return traj.sample_many(times).p_WE
+    return sample_poses(traj, times).p_WE
 
 
 def make_trajectory(config: "WaypointTrajectoryConfig | HoldPoseConfig", X_WE_start: RigidTransform):
