@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.control.nullspace import NullSpaceBasis
@@ -60,23 +60,11 @@ class ExternalForceDisturbance(LeafSystem):
                 check_vector(f"{path}.tau_ext", disturbance.tau_ext, n, unit="N m, one per joint")
             if isinstance(disturbance, ForcePulse) and not plant.HasBodyNamed(disturbance.body):
                 raise FieldError(f"{path}.body", "a body of the arm", disturbance.body)
-        # Per kind, so that a tick with none of a kind active costs an empty loop.
-        self._by_kind = {kind: [d for d in self._disturbances if isinstance(d, kind)]
-                         for kind in (ForcePulse, NullSpaceTorque, JointTorque)}
-        self._zeros = np.zeros(n)
         self._state_port = self.DeclareVectorInputPort("state", 2 * n)
         self.DeclareAbstractOutputPort(
             "applied_spatial_force",
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._CalcSpatialForces,
-        )
-        # Both the plant's input and tau_ext read it: computed once per time and state.
-        self._generalized_force_cache = self.DeclareCacheEntry(
-            "generalized force",
-            ValueProducer(allocate=lambda: AbstractValue.Make(object()),
-                          calc=lambda context, value: value.set_value(
-                              self._generalized_force(context))),
-            {self.time_ticket(), self._state_port.ticket()},
         )
         self.DeclareVectorOutputPort("applied_generalized_force", n, self._CalcGeneralizedForce)
         self.DeclareVectorOutputPort("tau_ext", n, self._CalcTauExt)
@@ -87,7 +75,7 @@ class ExternalForceDisturbance(LeafSystem):
 
     def _active(self, context, kind) -> list:
         t = context.get_time()
-        return [d for d in self._by_kind[kind] if is_active(d, t)]
+        return [d for d in self._disturbances if isinstance(d, kind) and is_active(d, t)]
 
     def _q(self, context) -> np.ndarray:
         return self._state_port.Eval(context)[: self._dynamics.n]
@@ -104,7 +92,7 @@ class ExternalForceDisturbance(LeafSystem):
         output.set_value(forces)
 
     def _generalized_force(self, context) -> np.ndarray:
-        tau = self._zeros.copy()
+        tau = np.zeros(self._dynamics.n)
         pushes = self._active(context, NullSpaceTorque)
         if pushes:
             q = self._q(context)
@@ -118,10 +106,10 @@ class ExternalForceDisturbance(LeafSystem):
         return tau
 
     def _CalcGeneralizedForce(self, context, output: BasicVector) -> None:
-        output.SetFromVector(self._generalized_force_cache.Eval(context))
+        output.SetFromVector(self._generalized_force(context))
 
     def _CalcTauExt(self, context, output: BasicVector) -> None:
-        tau_ext = -self._generalized_force_cache.Eval(context)
+        tau_ext = -self._generalized_force(context)
         pulses = self._active(context, ForcePulse)
         if pulses:
             q = self._q(context)
