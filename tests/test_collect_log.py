@@ -1,8 +1,8 @@
 """The vectorized `collect_log` gives what the one-sample-at-a-time code it replaced gave.
 
 `per_sample_log_terms` below is that code, kept as the reference: for each logged sample,
-the desired pose from `trajectory.sample(t)`, the pose, Jacobian and mass matrix of the
-true plant at q, e_t, e_v and ν on the basis anchored at q0.
+the desired pose from `trajectory.sample(t)`, the pose (and its quaternion), Jacobian and
+mass matrix of the true plant at q, e_t, e_v and ν on the basis anchored at q0.
 """
 
 import numpy as np
@@ -17,19 +17,21 @@ from nsimp_drake.experiments.simulation import collect_log, make_simulator
 
 
 def per_sample_log_terms(scenario, handles, t, q, v):
-    """(p_WE, p_WE_desired, e_t, e_v, ν) one sample at a time: the code collect_log replaced."""
+    """(p_WE, p_WE_desired, quat_WE, e_t, e_v, ν) one sample at a time: the code collect_log
+    replaced."""
     count, n = q.shape
     m = task_dimension(scenario.controller)
     trajectory = handles.trajectory_source.trajectory()
     dynamics = handles.plant_dynamics
     basis = NullSpaceBasis.anchored_at(dynamics.jacobian(handles.q0)[:m])
-    p_WE, p_WE_desired = np.empty((count, 3)), np.empty((count, 3))
+    p_WE, p_WE_desired, quat_WE = np.empty((count, 3)), np.empty((count, 3)), np.empty((count, 4))
     e_t, e_v, nu = np.empty((count, m)), np.empty((count, m)), np.empty((count, n - m))
     for k in range(count):
         desired = trajectory.sample(t[k])
         X_WE = dynamics.pose(q[k])
         J = dynamics.jacobian(q[k])[:m]
         p_WE[k] = X_WE.translation()
+        quat_WE[k] = X_WE.rotation().ToQuaternion().wxyz()
         p_WE_desired[k] = desired.p_WE
         error = desired.p_WE - p_WE[k]
         if m == 6:
@@ -37,7 +39,7 @@ def per_sample_log_terms(scenario, handles, t, q, v):
         e_t[k] = error
         e_v[k] = linear_first(desired.V_WE)[:m] - J @ v[k]
         nu[k] = nullspace_inverse(basis(J), dynamics.mass_matrix(q[k])) @ v[k]
-    return p_WE, p_WE_desired, e_t, e_v, nu
+    return p_WE, p_WE_desired, quat_WE, e_t, e_v, nu
 
 
 @pytest.mark.parametrize("file, overrides", [
@@ -60,8 +62,9 @@ def test_vectorized_log_equals_the_per_sample_code(diagrams_dir, file, overrides
     log = collect_log(scenario, handles, diagram, simulator.get_context(), 1.0)
     assert np.abs(log.v).max() > 0.05  # the arm moved: ν and e_v are not trivially zero
     expected = per_sample_log_terms(scenario, handles, log.t, log.q, log.v)
-    for name, got, want in zip(("p_WE", "p_WE_desired", "e_t", "e_v", "nu"),
-                               (log.p_WE, log.p_WE_desired, log.e_t, log.e_v, log.nu), expected):
+    for name, got, want in zip(("p_WE", "p_WE_desired", "quat_WE", "e_t", "e_v", "nu"),
+                               (log.p_WE, log.p_WE_desired, log.quat_WE, log.e_t, log.e_v, log.nu),
+                               expected):
         assert got.shape == want.shape, name
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * max(1.0, np.abs(want).max()),
                                    err_msg=name)

@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pytest
 
+from nsimp_drake.arms.config import ArmPreset
 from nsimp_drake.arms.payload import PayloadConfig
 from nsimp_drake.experiments import joint_reference_cache as cache
 from nsimp_drake.experiments.diagram import make_diagram
@@ -77,7 +78,8 @@ def test_the_key_changes_with_what_the_reference_depends_on(diagrams_dir, cache_
                lambda s: setattr(s, "p_FE_F", [0.0, 0.0, 0.11]),
                lambda s: setattr(s.trajectory, "segment_duration_s", 1.3),
                lambda s: setattr(s.controller.reference, "posture_gain", 3.0),
-               lambda s: setattr(s.controller, "model_payload", PayloadConfig(mass_kg=1.0))]
+               lambda s: setattr(s.controller, "model_payload", PayloadConfig(mass_kg=1.0)),
+               lambda s: setattr(s, "arm", ArmPreset(name="panda"))]
     keys = {key, cache.joint_reference_key(base, handles.q0 + 1e-9, trajectory)}
     keys |= {cache.joint_reference_key(scenario(change), handles.q0, trajectory)
              for change in changes}

@@ -92,7 +92,11 @@ def test_gains_must_be_positive_definite(value):
 def test_batched_errors_equal_the_one_at_a_time_ones_at_every_angle():
     """`orientation_errors` (logs) equals `orientation_error` to rounding, including near π
     (where the quaternion comes from the diagonal, not the trace) and at zero error."""
-    from nsimp_drake.control.orientation import axis_angle_matrices, orientation_errors
+    from nsimp_drake.control.orientation import (
+        axis_angle_matrices,
+        orientation_errors,
+        quaternions,
+    )
 
     rng = np.random.default_rng(3)
     axes = rng.normal(size=(600, 3))
@@ -111,3 +115,6 @@ def test_batched_errors_equal_the_one_at_a_time_ones_at_every_angle():
                               for a, b in zip(R_d, R_e)])
     np.testing.assert_allclose(batched, one_at_a_time, rtol=0, atol=1e-14)
     np.testing.assert_array_equal(batched[:3], 0.0)
+    # The quaternions of the rotations themselves: Drake's ToQuaternion, w >= 0.
+    np.testing.assert_allclose(quaternions(R_d), [RotationMatrix(R).ToQuaternion().wxyz()
+                                                  for R in R_d], rtol=0, atol=1e-14)

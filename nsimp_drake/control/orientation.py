@@ -42,15 +42,15 @@ def axis_angle_matrices(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
     return R
 
 
-def error_quaternions(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
-    """`error_quaternion` for stacks of rotation matrices (k, 3, 3): (k, 4), η ≥ 0.
+def quaternions(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions [w, x, y, z] (k, 4), w ≥ 0, of rotation matrices R (k, 3, 3): what
+    RotationMatrix.ToQuaternion gives, for a stack.
 
-    Each quaternion comes from the largest of 4η², 4ε_x², 4ε_y², 4ε_z² (read off the trace
-    and the diagonal of R_d R_eᵀ), so it is accurate to rounding at every angle.
+    Each comes from the largest of 4w², 4x², 4y², 4z² (read off the trace and the
+    diagonal), so it is accurate to rounding at every angle.
     """
-    R = R_WEd @ np.swapaxes(R_WE, -1, -2)
     trace = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
-    # 4 × (η², ε_x², ε_y², ε_z²), and the products 4 η ε_i and 4 ε_i ε_j from R's off-diagonal.
+    # 4 × (w², x², y², z²), and the products 4 w x, ..., 4 y z from R's off-diagonal.
     squares = np.stack((1.0 + trace, 1.0 + 2.0 * R[:, 0, 0] - trace,
                         1.0 + 2.0 * R[:, 1, 1] - trace, 1.0 + 2.0 * R[:, 2, 2] - trace), axis=1)
     w_x, w_y, w_z = R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]
@@ -61,9 +61,14 @@ def error_quaternions(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
         np.stack((w_y, x_y, squares[:, 2], y_z), axis=1),
         np.stack((w_z, x_z, y_z, squares[:, 3]), axis=1)), axis=1)  # row i = 4 q_i q
     largest = np.argmax(squares, axis=1)
-    picked = rows[np.arange(len(R)), largest]
-    quaternion = picked / np.sqrt(squares[np.arange(len(R)), largest])[:, None] / 2.0
+    every = np.arange(len(R))
+    quaternion = rows[every, largest] / np.sqrt(squares[every, largest])[:, None] / 2.0
     return np.where(quaternion[:, :1] < 0.0, -quaternion, quaternion)
+
+
+def error_quaternions(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
+    """`error_quaternion` for stacks of rotation matrices (k, 3, 3): (k, 4), η ≥ 0."""
+    return quaternions(R_WEd @ np.swapaxes(R_WE, -1, -2))
 
 
 def orientation_errors(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:

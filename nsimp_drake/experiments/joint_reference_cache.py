@@ -10,11 +10,12 @@ depends only on what the key below holds, so it is computed once and kept:
   reader never sees half of one, and processes racing on the same key each write a whole,
   identical file.
 
-The key holds the trajectory (its settings, its class and its waypoint poses, which fix
-the start pose X_WE(q0)), q0, q_d, the tool point, the controller's model payload, the
-differential-IK settings, the duration, the bytes of the arm model files in `models/`,
-the sources of the layers the computation runs on (`validation`, `control`, `arms`,
-`controllers`, `tasks`), and the numpy and Drake versions. A hit returns the stored knots
+The key holds the arm (its settings and the bytes of its model file), the trajectory (its
+settings, its class and its waypoint poses, which fix the start pose X_WE(q0)), q0, q_d,
+the tool point, the controller's model payload, the differential-IK settings, the
+duration, the bytes of the project's model files in `models/`, the sources of the layers
+the computation runs on (`validation`, `control`, `arms`, `controllers`, `tasks`), and the
+numpy and Drake versions. A hit returns the stored knots
 through `joint_reference_from_knots`: the identical reference.
 
 `NSIMP_DRAKE_CACHE_DIR` sets the cache folder; empty turns the disk cache off. Otherwise
@@ -78,7 +79,10 @@ def _code_and_model_digest() -> str:
 def joint_reference_key(scenario: Scenario, q0: np.ndarray, trajectory) -> str:
     """The text that fixes the joint reference of `scenario`'s joint-space baseline."""
     poses = np.array([X.GetAsMatrix34() for X in trajectory.waypoint_poses()])
+    model = scenario.load_arm().path
     return "\n".join((
+        "arm: " + yaml_dump_typed(scenario.arm),
+        f"arm model {model}: {hashlib.sha256(model.read_bytes()).hexdigest()}",
         f"trajectory: {type(trajectory).__name__}", yaml_dump_typed(scenario.trajectory),
         f"waypoint poses: {poses.tobytes().hex()}",
         f"q0: {np.asarray(q0, float).tobytes().hex()}",

@@ -11,7 +11,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from nsimp_drake.control.model_terms import linear_first
 from nsimp_drake.control.nullspace import NullSpaceBasis, nullspace_inverse
-from nsimp_drake.control.orientation import orientation_errors
+from nsimp_drake.control.orientation import orientation_errors, quaternions
 from nsimp_drake.experiments.diagram import DiagramHandles, make_diagram
 from nsimp_drake.experiments.run_log import DisturbanceWindow, RunLog
 from nsimp_drake.experiments.scenario import Scenario, task_dimension
@@ -87,6 +87,7 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
     basis = NullSpaceBasis.anchored_at(dynamics.jacobian(handles.q0)[:m])
     desired = sample_poses(handles.trajectory_source.trajectory(), t)
     p_WE = np.empty((count, 3))
+    quat_WE = np.empty((count, 4))
     e_t = np.empty((count, m))
     e_v = np.empty((count, m))
     nu = np.empty((count, n - m))
@@ -94,6 +95,7 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
     for start in range(0, count, _LOG_CHUNK):
         chunk = slice(start, start + _LOG_CHUNK)
         p_WE[chunk], R_WE = dynamics.poses_in_world(q[chunk])
+        quat_WE[chunk] = quaternions(R_WE)
         B, J = dynamics.mass_matrices_and_jacobians(q[chunk])
         J = J[:, :m]
         error = desired.p_WE[chunk] - p_WE[chunk]
@@ -115,4 +117,5 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
         effort_limits=handles.effects.effort_limits,
         position_limits=np.vstack((handles.plant.GetPositionLowerLimits(),
                                    handles.plant.GetPositionUpperLimits())),
+        quat_WE=quat_WE, velocity_limits=handles.plant.GetVelocityUpperLimits(),
     )

@@ -55,6 +55,9 @@ class JointFriction(LeafSystem):
     def __init__(self, config: FrictionConfig, num_joints: int):
         super().__init__()
         config.validate(num_joints)
+        if not (config.viscous and config.coulomb):
+            raise ValueError("JointFriction needs friction.viscous and friction.coulomb (empty "
+                             "lists stand for the arm's estimates: use the resolved scenario)")
         self._config = copy.deepcopy(config)
         # The coefficients as arrays once, not converted from lists at every tick.
         self._coefficients = dataclasses.replace(
