@@ -13,7 +13,8 @@ from nsimp_drake.experiments.benchmark_scaling import (
 from nsimp_drake.experiments.benchmark_ticks import TICK_KINDS, make_timers
 from nsimp_drake.experiments.scenario import load_scenario
 
-SHORT = "{duration_s: 0.6, metrics_start_s: 0.1}"
+# No disturbance: the seed's pulse at 6 s would be after the end, which is refused.
+SHORT = "{duration_s: 0.6, metrics_start_s: 0.1, disturbances: []}"
 
 
 def test_records_one_input_per_tick_and_times_every_kind():
@@ -62,7 +63,8 @@ def test_bench_command_writes_json_table_and_plot(tmp_path, capsys):
 
     out = tmp_path / "bench"
     assert main(["bench", "diagrams/seed_benchmark.yaml", "--out", str(out), "--set",
-                 "{duration_s: 0.3, metrics_start_s: 0.1}", "--every", "20", "--rounds", "1"]) == 0
+                 "{duration_s: 0.3, metrics_start_s: 0.1, disturbances: []}", "--every", "20",
+                 "--rounds", "1"]) == 0
     assert "| law |" in capsys.readouterr().out
     result = json.loads((out / "benchmark.json").read_text())
     assert result["states"] == 16

@@ -44,10 +44,10 @@ def per_sample_log_terms(scenario, handles, t, q, v):
 
 @pytest.mark.parametrize("file, overrides", [
     # Through the start hold into the first move, the full pose (r = 1).
-    ("seed_benchmark.yaml", "{duration_s: 1.5, metrics_start_s: 0.1}"),
+    ("seed_benchmark.yaml", "{duration_s: 1.5, metrics_start_s: 0.1, disturbances: []}"),
     # Position only: r = 4, the anchored basis.
-    ("seed_benchmark.yaml", "{duration_s: 1.2, metrics_start_s: 0.1, controller: "
-                            "{task_dimension: 3}}"),
+    ("seed_benchmark.yaml", "{duration_s: 1.2, metrics_start_s: 0.1, disturbances: [], "
+                            "controller: {task_dimension: 3}}"),
     # A held pose and a joint-space baseline, through the 150 N hit.
     ("collision.yaml", "{duration_s: 1.3, metrics_start_s: 0.1, controller: "
                        "!JointPidConfig {}, disturbances: [!ForcePulse {start_s: 1.0, "

@@ -13,7 +13,8 @@ from nsimp_drake.experiments import joint_reference_cache as cache
 from nsimp_drake.experiments.diagram import make_diagram
 from nsimp_drake.experiments.scenario import load_scenario
 
-SHORT = "{duration_s: 0.8, metrics_start_s: 0.1, controller: !JointInverseDynamicsConfig {}}"
+SHORT = ("{duration_s: 0.8, metrics_start_s: 0.1, disturbances: [], "
+         "controller: !JointInverseDynamicsConfig {}}")
 
 
 @pytest.fixture

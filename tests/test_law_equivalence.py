@@ -77,10 +77,10 @@ def with_estimator(law: NullSpaceImpedanceLaw, estimator: str) -> NullSpaceImped
 @pytest.fixture(scope="module")
 def closed_loop_inputs():
     """The controller's inputs at every tick of 3 s of the seed benchmark, collision at 1.5 s."""
-    scenario = load_scenario("diagrams/seed_benchmark.yaml",
-                             "{duration_s: 3.0, metrics_start_s: 0.5}")
+    scenario = load_scenario("diagrams/seed_benchmark.yaml", "{metrics_start_s: 0.5}")
     pulse = dataclasses.replace(scenario.disturbances[0], start_s=1.5)
-    scenario = dataclasses.replace(scenario, disturbances=[pulse])
+    # Cut to 3 s after the pulse moved: a pulse after the end is refused, not dropped.
+    scenario = dataclasses.replace(scenario, disturbances=[pulse], duration_s=3.0)
     recording = record_law_inputs(scenario)
     return recording.inputs, recording.controller.law
 

@@ -3,11 +3,13 @@
 `run_benchmark` measures, in this order:
 
 1. the realtime factor of the scenario (the seed benchmark by default) with its own
-   controller and with the joint inverse-dynamics baseline in its place: simulated time
-   over the wall-clock time of `Simulator.Initialize` + `AdvanceTo`, exactly as
-   `metrics.json` defines it (building the diagram, including the baseline's joint
-   reference, and collecting the log are outside), and the same over this process's CPU
-   time, which leaves out the time other processes hold a core;
+   controller and with the joint inverse-dynamics baseline in its place, each run by
+   `simulate` as `nsimp-drake run` does: simulated time over the wall-clock time of
+   `Simulator.Initialize` + `AdvanceTo`, exactly as `metrics.json` defines it (building
+   the diagram, including the baseline's joint reference, and collecting the log are
+   outside); and the simulated time over this process's CPU time between the first and
+   the last step (a monitor reads the clock at each step), which leaves out the time
+   other processes hold a core;
 2. the controller's inputs along a run of the scenario (`record_law_inputs`), then every
    kind of tick on those states (`tick_benchmark`), with the wall clock and with the CPU
    clock (the primary clock's figures at the top level, the other's under `<clock>_clock`);
@@ -23,19 +25,31 @@ import importlib.metadata
 import json
 import os
 import platform
+import time
 from pathlib import Path
 
 from nsimp_drake.controllers.configs import JointInverseDynamicsConfig
 from nsimp_drake.experiments.benchmark import format_tick_table, tick_benchmark
 from nsimp_drake.experiments.benchmark_recording import record_law_inputs
 from nsimp_drake.experiments.benchmark_scaling import SCALING_JOINTS, scaling_benchmark
-from nsimp_drake.experiments.diagram import make_diagram
 from nsimp_drake.experiments.scenario import Scenario, load_scenario
-from nsimp_drake.experiments.simulation import advance, make_simulator
+from nsimp_drake.experiments.simulation import simulate
 
 __all__ = ["format_benchmark_table", "realtime_factors", "run_benchmark", "write_benchmark_json"]
 
 QUICK_DURATION_S = 7.0  # through the seed benchmark's collision at 6 s
+
+
+class _CpuClock:
+    """A Simulator monitor that keeps this process's CPU time at the first and the last step."""
+
+    def __init__(self):
+        self.first = self.last = None
+
+    def __call__(self, context) -> None:
+        self.last = time.process_time()
+        if self.first is None:
+            self.first = self.last
 
 
 def realtime_factors(scenario: Scenario) -> dict:
@@ -44,9 +58,14 @@ def realtime_factors(scenario: Scenario) -> dict:
     for name, controller in (("ours", scenario.controller),
                              ("joint_inverse_dynamics", JointInverseDynamicsConfig())):
         run = dataclasses.replace(scenario, controller=controller)
-        diagram, handles = make_diagram(run)
-        wall_s, cpu_s = advance(make_simulator(run, diagram, handles), run.duration_s)
-        wall[name], cpu[name] = run.duration_s / wall_s, run.duration_s / cpu_s
+        clock = _CpuClock()
+        log, _ = simulate(run, monitors=[clock])
+        if not log.status.completed:
+            raise RuntimeError(f"the {name} run of {scenario.name} {log.status.state}: "
+                               f"{log.status.reason}")
+        steps = len(log.t) - 1  # the clock saw the steps between the first sample and the last
+        wall[name] = run.duration_s / log.wall_time_s
+        cpu[name] = steps * run.controller.period_s / (clock.last - clock.first)
     return {"realtime_factor": wall, "realtime_factor_cpu": cpu,
             "realtime_factor_ratio": wall["joint_inverse_dynamics"] / wall["ours"],
             "realtime_duration_s": scenario.duration_s}
