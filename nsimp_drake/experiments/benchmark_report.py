@@ -133,7 +133,11 @@ def format_benchmark_table(result: dict) -> str:
              "|---|" + "---|" * len(rows),
              "| law median [µs] | " + " | ".join(f"{row['median_us']:.0f}" for row in rows) + " |",
              "",
-             (f"Scaling exponent (median ∝ n^b): b = {result['scaling_exponent']:.2f}. Load "
+             (f"Scaling exponent (median ∝ n^b): b = {result['scaling_exponent']:.2f} for n = "
+              f"{rows[0]['n']} to {rows[-1]['n']}"
+              + ("" if result["scaling_exponent_r_above_1"] is None else
+                 f", {result['scaling_exponent_r_above_1']:.2f} over n > 7 alone (r > 1)")
+              + ". Load "
               f"average {result['load_average_before'][0]:.2f} before, "
               f"{result['load_average_after'][0]:.2f} after "
               f"({result['platform']['cpus']} cores).")]

@@ -5,8 +5,8 @@ For each n, a chain of `arms.serial_chain` with the default gains and a full-pos
 random states near a well-conditioned configuration q0: q = q0 + 0.05 rad noise,
 q̇ of 0.3 rad/s noise, a desired pose near X_WE(q0), a small desired twist and
 acceleration, a random estimator state. `NullSpaceImpedanceLaw.evaluate` is timed on
-them as in `benchmark.tick_benchmark`; the exponent b of median ∝ n^b is the
-least-squares slope of log median against log n.
+them as in `benchmark.tick_benchmark` (each round over every chain in turn); the
+exponent b of median ∝ n^b is the least-squares slope of log median against log n.
 """
 
 from __future__ import annotations
@@ -51,19 +51,32 @@ def chain_law_inputs(n: int, states: int, seed: int = 0
 
 def scaling_benchmark(joints=SCALING_JOINTS, states: int = 200, rounds: int = 3,
                       clock: str = "cpu") -> dict:
-    """`scaling`: [{n, median_us, p90_us, p99_us}] of the law's tick, and `scaling_exponent`."""
+    """`scaling`: [{n, median_us, p90_us, p99_us}] of the law's tick, `scaling_exponent` over
+    all of them and `scaling_exponent_r_above_1` over the chains with n > 7.
+
+    Each round times every chain in turn, so that a burst of load elsewhere hits all alike.
+    """
+    laws = {n: chain_law_inputs(n, states) for n in joints}
+    timers = {n: (lambda now, law=law, inputs=inputs: [_timed(now, x, law) for x in inputs])
+              for n, (law, inputs) in laws.items()}
+    samples = time_kinds(timers, rounds, CLOCKS[clock])
     rows = []
     for n in joints:
-        law, inputs = chain_law_inputs(n, states)
-        samples = time_kinds({"law": lambda now, law=law, inputs=inputs: [
-            _timed(now, x, law) for x in inputs]}, rounds, CLOCKS[clock])["law"]
-        figures = percentiles(samples)
+        figures = percentiles(samples[n])
         rows.append({"n": n, "median_us": figures["median"], "p90_us": figures["p90"],
                      "p99_us": figures["p99"]})
-    exponent = float(np.polyfit(np.log([row["n"] for row in rows]),
-                                np.log([row["median_us"] for row in rows]), 1)[0])
-    return {"scaling": rows, "scaling_exponent": exponent,
+    # r = 1 (n = 7) takes the cross product and ½ zᵀ Ḃ z, r > 1 the anchored basis and C Z:
+    # the slope over the chains with r > 1 alone is the growth of one algorithm.
+    above = [row for row in rows if row["n"] > 7]
+    return {"scaling": rows, "scaling_exponent": _slope(rows),
+            "scaling_exponent_r_above_1": _slope(above) if len(above) > 1 else None,
             "scaling_method": {"states": states, "rounds": rounds, "clock": clock, "m": 6}}
+
+
+def _slope(rows: list[dict]) -> float:
+    """The least-squares slope of log median_us against log n."""
+    return float(np.polyfit(np.log([row["n"] for row in rows]),
+                            np.log([row["median_us"] for row in rows]), 1)[0])
 
 
 def _timed(now, x: LawInput, law: NullSpaceImpedanceLaw) -> int:
