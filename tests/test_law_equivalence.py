@@ -37,7 +37,7 @@ from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import ESTIMATORS, NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.nullspace import NullSpaceBasis
 from nsimp_drake.control.singularity import SingularityDamping, task_conditioning
-from nsimp_drake.experiments.benchmark import LawInput, record_law_inputs
+from nsimp_drake.experiments.benchmark_recording import LawInput, record_law_inputs
 from nsimp_drake.experiments.scenario import load_scenario
 
 TOLERANCE = 1e-9
@@ -89,10 +89,11 @@ def closed_loop_inputs():
     pulse = dataclasses.replace(scenario.disturbances[0], start_s=1.5)
     # Cut to 3 s after the pulse moved: a pulse after the end is refused, not dropped.
     scenario = dataclasses.replace(scenario, disturbances=[pulse], duration_s=3.0)
-    inputs, controller = record_law_inputs(scenario)
-    assert controller.law.limits is not None  # the run's law enforced them
-    inputs = [dataclasses.replace(x, tau_previous=None) for x in inputs]
-    return inputs, with_estimator(controller.law, controller.law.estimator)
+    recording = record_law_inputs(scenario)
+    law = recording.controller.law
+    assert law.limits is not None  # the run's law enforced them
+    inputs = [dataclasses.replace(x, tau_previous=None) for x in recording.inputs]
+    return inputs, with_estimator(law, law.estimator)
 
 
 def test_closed_loop_run_covers_motion_and_the_collision(closed_loop_inputs):

@@ -7,6 +7,7 @@ Usage:
   nsimp-drake run diagrams/collision.yaml --out runs/collision --duration 5 --graphviz
   nsimp-drake run diagrams/collision.yaml --out runs/no_estimator --set "controller: {estimator: 'off'}"
   nsimp-drake sweep diagrams/nullspace_gain_grid.yaml --out runs/gain_grid [--workers 2]
+  nsimp-drake bench --out runs/bench [--quick]
 
 `inspect` runs the closed loop live in Meshcat, on localhost (it prints the URL to open):
 sliders set the null-space stiffness and damping and move the hand's target, buttons push
@@ -41,6 +42,7 @@ import traceback
 from contextlib import nullcontext
 from pathlib import Path
 
+from nsimp_drake.cli.bench import add_bench_arguments, run_bench_from_args
 from nsimp_drake.cli.run import run_scenario_file, write_replay
 from nsimp_drake.cli.sweep import add_sweep_arguments, run_sweep_from_args
 from nsimp_drake.experiments.comparison import (
@@ -121,6 +123,7 @@ def _parser() -> argparse.ArgumentParser:
         "sweep", help="a gain grid or a Monte Carlo campaign, on Dask (local or a cluster)",
         **sub)
     add_sweep_arguments(sweep)
+    add_bench_arguments(commands.add_parser("bench", help="the speed benchmark", **sub))
     return parser
 
 
@@ -157,7 +160,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 _COMMANDS = {"run": _run, "compare": _compare, "inspect": run_inspect_from_args,
-             "sweep": run_sweep_from_args}
+             "sweep": run_sweep_from_args, "bench": run_bench_from_args}
 # A signal stops these runs at their next step, and they save what they have. A sweep stops
 # at once instead: its rows are on disk as they come, and a rerun does only what is missing.
 _STOPPED_AT_ONCE = ("sweep",)

@@ -110,8 +110,16 @@ def nullspace_basis_at(basis, J: np.ndarray, B: np.ndarray,
     basis `basis.damped(J, λ²)` below it (so that it stays defined where J loses rank).
 
     `basis` is a `nullspace.NullSpaceBasis`, B [kg m²] the mass matrix there; `config` the
-    damping (the default one if None).
+    damping (the default one if None). For a batch, J (k, m, n) and B (k, n, n) give Z (k, n, r).
     """
     config = SingularityDamping() if config is None else config
-    damping_sq = float(damping_squared(task_conditioning(J, np.linalg.inv(B)), config))
-    return basis(J) if damping_sq == 0.0 else basis.damped(J, damping_sq)
+    damping_sq = damping_squared(task_conditioning(J, np.linalg.inv(B)), config)
+    if J.ndim == 2:
+        return basis(J) if damping_sq == 0.0 else basis.damped(J, float(damping_sq))
+    Z = np.empty((len(J), basis.n, basis.r))
+    clear = damping_sq == 0.0
+    if clear.any():
+        Z[clear] = basis(J[clear])
+    for k in np.flatnonzero(~clear):  # the few states near a singularity, one by one
+        Z[k] = basis.damped(J[k], float(damping_sq[k]))
+    return Z

@@ -7,7 +7,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import (
@@ -30,7 +29,7 @@ from nsimp_drake.arms.model_file import (
     add_flange_payload,
     make_arm_model_plant,
 )
-from nsimp_drake.control.law import NullSpaceImpedanceLaw
+from nsimp_drake.control.law import ESTIMATORS_NEEDING_TAU_EXT, NullSpaceImpedanceLaw
 from nsimp_drake.control.nullspace import NullSpaceBasis
 from nsimp_drake.controllers.cartesian_impedance_controller import (
     CartesianImpedanceController,
@@ -47,11 +46,11 @@ from nsimp_drake.controllers.joint_inverse_dynamics_controller import (
     make_joint_inverse_dynamics_controller,
 )
 from nsimp_drake.controllers.joint_pid_controller import make_joint_pid_controller
-from nsimp_drake.controllers.joint_reference import JointReference, make_joint_reference
 from nsimp_drake.controllers.null_space_impedance_controller import (
     NullSpaceImpedanceController,
 )
 from nsimp_drake.controllers.safety_monitor import SafetyMonitor
+from nsimp_drake.experiments.joint_reference_cache import joint_reference
 from nsimp_drake.experiments.scenario import Scenario
 from nsimp_drake.plant.effects_wiring import EffectHandles, apply_plant_effects
 from nsimp_drake.plant.external_force_disturbance import (
@@ -67,7 +66,6 @@ from nsimp_drake.validation import FieldError
 
 # Outputs logged when the controller has them; errors and ν are recomputed from the true state.
 LOGGED_CONTROLLER_OUTPUTS = ("tau", "gamma", "limit_activity")
-_JOINT_REFERENCES: dict[str, JointReference] = {}
 
 
 @dataclass
@@ -132,23 +130,6 @@ def make_controller(scenario: Scenario, q0: np.ndarray, trajectory=None) -> Syst
     raise TypeError(f"unknown controller config {type(config).__name__}")
 
 
-def joint_reference(scenario: Scenario, dynamics: ArmDynamics, q0: np.ndarray, trajectory
-                    ) -> JointReference:
-    """The differential-IK joint reference of a joint-space baseline, cached per task.
-
-    It is kinematic, so runs that differ only in dynamics or controller share it.
-    """
-    key = "\n".join((yaml_dump_typed(scenario.arm), yaml_dump_typed(scenario.trajectory),
-                     repr(list(q0)), repr(list(scenario.preferred_posture())),
-                     repr(list(scenario.p_FE_F)),
-                     yaml_dump_typed(scenario.controller.reference), repr(scenario.duration_s)))
-    if key not in _JOINT_REFERENCES:
-        _JOINT_REFERENCES[key] = make_joint_reference(
-            trajectory, dynamics, q0, scenario.preferred_posture(), scenario.controller.reference,
-            end_time=scenario.duration_s)
-    return _JOINT_REFERENCES[key]
-
-
 def check_path(scenario: Scenario, plant_dynamics: ArmDynamics, trajectory, q0: np.ndarray,
                waypoint_solutions: list[np.ndarray]) -> None:
     """Refuses (FieldError) a path that comes within `scenario.checks.singularity_margin` of a
@@ -170,10 +151,9 @@ def check_path(scenario: Scenario, plant_dynamics: ArmDynamics, trajectory, q0: 
         return
     end_time = min(scenario.duration_s, trajectory.end_time())
     try:
-        path = make_joint_reference(trajectory, plant_dynamics, q0, scenario.preferred_posture(),
-                                    JointReferenceConfig(step_s=checks.sample_period_s),
-                                    end_time=max(end_time, checks.sample_period_s),
-                                    task_dimension=m)
+        path = joint_reference(scenario, plant_dynamics, q0, trajectory,
+                               JointReferenceConfig(step_s=checks.sample_period_s),
+                               end_time=max(end_time, checks.sample_period_s), task_dimension=m)
     except ValueError as error:
         if "leaves the limits" not in str(error):
             raise
@@ -183,7 +163,6 @@ def check_path(scenario: Scenario, plant_dynamics: ArmDynamics, trajectory, q0: 
     check_sampled_path(plant_dynamics, lambda k: trajectory.sample(path.times[k]).X_WE(),
                        path.times, path.q_knots, path.v_knots, m, checks, arm.limits,
                        arm.joint_names())
-
 
 MIN_TASK_SINGULAR_VALUE = 1e-6
 """Smallest singular value of the task Jacobian J(q0) a run may start from; below it, J has
@@ -284,7 +263,9 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
                "V_WE_desired": source.GetOutputPort("V_WE_desired"),
                "A_WE_desired": source.GetOutputPort("A_WE_desired"),
                "q_desired": posture.get_output_port()}
-    if controller.HasInputPort("tau_external_measured"):
+    # Only where the law reads it: its periodic update costs every tick of every run.
+    if (isinstance(scenario.controller, NullSpaceImpedanceConfig)
+            and scenario.controller.estimator in ESTIMATORS_NEEDING_TAU_EXT):
         model_plant, model_frame_E = make_arm_model_plant(scenario.p_FE_F,
                                                           scenario.controller.model_payload,
                                                           arm=scenario.load_arm())
