@@ -21,6 +21,7 @@ import pytest
 from nsimp_drake.cli import main
 from nsimp_drake.experiments.run_log import RunLog
 from nsimp_drake.experiments.run_output import atomic_file
+from nsimp_drake.experiments.run_status import RunStatus, exit_code, experiment_exit_code
 from nsimp_drake.plant.external_force_disturbance import ExternalForceDisturbance
 
 REPO = Path(__file__).resolve().parents[1]
@@ -217,3 +218,14 @@ def test_an_interrupted_comparison_marks_its_runs_and_writes_its_tables(sent, co
     table = (out / "comparison.md").read_text()
     assert "(interrupted)" in table
     _no_leftovers(tmp_path)
+
+
+def test_exit_codes_of_one_run_and_of_a_command_of_many():
+    """A single run that trips exits 3; for compare and sweep a trip is a measured outcome
+    (exit 0), a failure exits 4 and an interrupt 130/143, whatever else happened."""
+    tripped, failed = RunStatus("tripped", "joint 4 beyond its velocity limit"), RunStatus("failed")
+    assert exit_code(tripped) == 3 and exit_code(failed) == 4
+    assert experiment_exit_code([RunStatus(), tripped]) == 0
+    assert experiment_exit_code([tripped, failed, RunStatus()]) == 4
+    assert experiment_exit_code([failed, RunStatus("interrupted", signal="SIGTERM")]) == 143
+    assert experiment_exit_code([]) == 0

@@ -55,8 +55,8 @@ from nsimp_drake.experiments.run_status import (
     EXIT_CODE_HELP,
     EXIT_INPUT_REFUSED,
     RunStatus,
-    combined_exit_code,
     exit_code,
+    experiment_exit_code,
 )
 from nsimp_drake.validation import InputError
 from nsimp_drake.viz.comparison_plots import plot_comparison
@@ -156,7 +156,7 @@ def _compare(args: argparse.Namespace) -> int:
         states = sorted({s.state for s in incomplete})
         print(f"{PROG}: {len(incomplete)} of {len(statuses)} runs did not complete "
               f"({', '.join(states)}); the tables mark them", file=sys.stderr)
-    return combined_exit_code(statuses)
+    return experiment_exit_code(statuses)
 
 
 _COMMANDS = {"run": _run, "compare": _compare, "inspect": run_inspect_from_args,

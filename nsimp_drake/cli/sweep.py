@@ -6,9 +6,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 from nsimp_drake.experiments.engine import DEFAULT_WORKERS
+from nsimp_drake.experiments.run_status import RUN_STATES, RunStatus, experiment_exit_code
 from nsimp_drake.experiments.sweep import run_sweep
 from nsimp_drake.experiments.sweep_results import (
     reproduce_command,
@@ -81,4 +83,10 @@ def run_sweep_from_args(args: argparse.Namespace) -> int:
     print(f"{len(rows)} of {len(runs)} runs done in {summary['wall_time_s']:.0f} s; wrote "
           f"{args.out}/results.jsonl, results.parquet, summary.md, summary.json and "
           f"{len(plots)} plot(s)")
-    return 0
+    incomplete = Counter(row.get("status") for row in rows if row.get("status") != "completed")
+    if incomplete:
+        counts = ", ".join(f"{count} {state}" for state, count in sorted(incomplete.items()))
+        print(f"nsimp-drake: {sum(incomplete.values())} of {len(rows)} runs did not complete "
+              f"({counts}); results.jsonl and summary.md mark them", file=sys.stderr)
+    return experiment_exit_code(RunStatus(row["status"]) for row in rows
+                                if row.get("status") in RUN_STATES)

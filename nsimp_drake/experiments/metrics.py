@@ -125,8 +125,11 @@ def rms_nu(log: RunLog, metrics_start_s: float) -> float:
 STEADY_WINDOW_S = 0.5  # The steady offset is read over the last this-many seconds.
 
 
-def steady_offset_m(log: RunLog) -> float:
-    """Mean ‖p_d − p_e‖ [m] over the last 0.5 s of the log (the tasks end holding still)."""
+def steady_offset_m(log: RunLog) -> float | None:
+    """Mean ‖p_d − p_e‖ [m] over the last 0.5 s of the log (the tasks end holding still);
+    None for a run that stopped early, which never reached that final hold."""
+    if not log.status.completed:
+        return None
     error = log.position_error_norm()
     return float(np.mean(error[log.t >= log.t[-1] - STEADY_WINDOW_S]))
 

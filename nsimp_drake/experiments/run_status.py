@@ -21,7 +21,7 @@ __all__ = [
     "RUN_STATES",
     "RunStatus",
     "RunStopped",
-    "combined_exit_code",
+    "experiment_exit_code",
     "exit_code",
     "one_line",
 ]
@@ -34,10 +34,12 @@ EXIT_CODE_HELP = """exit codes:
   0    completed: every run simulated its whole duration
   2    input refused: one line on stderr names the file or option, the field, what is
        allowed and the value given; nothing was written
-  3    tripped: the safety monitor stopped a run (diverged, beyond a limit)
+  3    tripped: the safety monitor stopped the run (diverged, beyond a limit)
   4    failed: a run raised while running; its log up to then is saved
   130  interrupted by SIGINT (Ctrl-C); 143 by SIGTERM; what ran is saved
-  A run that did not complete still writes metrics.json, whose "status" says how it ended."""
+  A run that did not complete still writes metrics.json, whose "status" says how it ended.
+  compare and sweep exit 0 when every run completed or tripped (their tables mark the
+  trips, and stderr counts them), 4 if one failed, 130/143 if interrupted."""
 
 
 @dataclass(frozen=True)
@@ -81,11 +83,15 @@ def exit_code(status: RunStatus) -> int:
     return EXIT_CODES[status.state]
 
 
-def combined_exit_code(statuses) -> int:
-    """The exit code of a command that made several runs: the first of interrupted, failed,
-    tripped that occurred, else 0."""
+def experiment_exit_code(statuses) -> int:
+    """The exit code of a command that made several runs (a comparison, a sweep): that of
+    the first interrupted run, else 4 if a run failed, else 0.
+
+    A trip is one of the outcomes such a command measures (its tables mark it and stderr
+    names it), so it does not fail the command; a single `run` that trips exits 3.
+    """
     statuses = list(statuses)
-    for state in ("interrupted", "failed", "tripped"):
+    for state in ("interrupted", "failed"):
         for status in statuses:
             if status.state == state:
                 return exit_code(status)
