@@ -20,7 +20,12 @@ from nsimp_drake.arms.config import default_arm
 from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.cli import main
-from nsimp_drake.control.safety import TRIP_KINDS, SafetyMonitorConfig, first_trip
+from nsimp_drake.control.safety import (
+    TRIP_KINDS,
+    SafetyBounds,
+    SafetyMonitorConfig,
+    first_trip,
+)
 from nsimp_drake.controllers.safety_monitor import SafetyMonitor
 from nsimp_drake.experiments.metrics import compute_metrics
 from nsimp_drake.experiments.scenario import load_scenario
@@ -167,3 +172,31 @@ def test_the_comparison_table_says_which_runs_tripped(tmp_path, diagrams_dir):
     text = (tmp_path / "comparison.md").read_text()
     assert text.count("tripped at t = 4.500 s") == 1
     assert f"- {first.label}, tracking: tripped at t = 4.500 s (iiwa_joint_4" in text
+
+
+def test_the_fast_check_never_passes_a_state_beyond_a_bound():
+    """`SafetyBounds.clearly_inside`, the one vector comparison of the common case, passes
+    only states inside every exact bound, at and around each bound (1e-13 relative), and
+    no NaN; `first_trip` then finds nothing."""
+    rng = np.random.default_rng(3)
+    bounds = SafetyBounds(LIMITS, 0.05, LIMITS.effort * 0.5)
+    middle = (LIMITS.position_lower + LIMITS.position_upper) / 2
+    half = (LIMITS.position_upper - LIMITS.position_lower) / 2
+    edges = np.vstack((LIMITS.effort, half, LIMITS.velocity, bounds.max_external_torque_Nm))
+    passed = 0
+    for _ in range(20000):
+        scale = rng.choice([0.5, 1.0 - 1e-13, 1.0, 1.0 + 1e-13, 1.5], size=edges.shape,
+                           p=[0.92, 0.02, 0.02, 0.02, 0.02])
+        tau, offset, v, tau_ext = rng.choice([-1.0, 1.0], size=edges.shape) * scale * edges
+        q = middle + offset
+        if bounds.clearly_inside(q, v, tau, tau_ext):
+            passed += 1
+            assert np.all(np.abs(tau) <= LIMITS.effort) and np.all(np.abs(v) <= LIMITS.velocity)
+            assert np.all((q >= LIMITS.position_lower) & (q <= LIMITS.position_upper))
+            assert np.all(np.abs(tau_ext) <= bounds.max_external_torque_Nm)
+            assert first_trip(q, v, tau, tau_ext, 0.0, bounds) is None
+        assert bounds.clearly_inside(q, v, tau, None) >= bounds.clearly_inside(q, v, tau, tau_ext)
+    assert 1000 < passed < 20000
+    nan = np.full(7, np.nan)
+    assert not bounds.clearly_inside(nan, np.zeros(7), np.zeros(7), None)
+    assert first_trip(nan, np.zeros(7), np.zeros(7), None, 0.0, bounds).kind == "nan"

@@ -66,6 +66,31 @@ class SafetyBounds:
     max_position_error_m: float  # [m]
     max_external_torque_Nm: np.ndarray  # (n,) [N m]
 
+    def __post_init__(self):
+        # The joint checks as one box |[τ; q; q̇; τ_ext] − centre| <= half width, shrunk by a
+        # relative 1e-12 so that a state inside it is inside every exact bound.
+        limits = self.limits
+        zeros = np.zeros_like(limits.effort)
+        lower, upper = limits.position_lower, limits.position_upper
+        bounded = np.isfinite(lower) & np.isfinite(upper)  # an unlimited joint: centre 0, ±inf
+        middle = np.where(bounded, (lower + upper) / 2, 0.0)
+        position_half = np.where(bounded, (upper - lower) / 2, np.inf)
+        centre = np.concatenate((zeros, middle, zeros, zeros))
+        half = np.concatenate((limits.effort, position_half, limits.velocity,
+                               self.max_external_torque_Nm))
+        object.__setattr__(self, "_box", (centre, half * (1.0 - 1e-12)))
+
+    def clearly_inside(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray,
+                       tau_ext: np.ndarray | None) -> bool:
+        """True if every joint check passes with room to spare (one vector comparison: the
+        common case); False if one may trip, or on a NaN (then `first_trip` decides)."""
+        centre, half = self._box
+        if tau_ext is None:
+            x = np.concatenate((tau, q, v))
+            size = x.size
+            return bool((np.abs(x - centre[:size]) <= half[:size]).all())
+        return bool((np.abs(np.concatenate((tau, q, v, tau_ext)) - centre) <= half).all())
+
 
 @dataclass(frozen=True)
 class Trip:
@@ -109,6 +134,10 @@ def first_trip(q: np.ndarray, v: np.ndarray, tau: np.ndarray, tau_ext: np.ndarra
     q [rad], v [rad/s], tau (the command) [N m], tau_ext [N m] (None: not checked),
     position_error_m = ‖p_d − p_e‖ [m].
     """
+    if bounds.clearly_inside(q, v, tau, tau_ext):
+        if not position_error_m <= bounds.max_position_error_m:
+            return Trip("task_error", -1, float(position_error_m), bounds.max_position_error_m)
+        return None
     limits = bounds.limits
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(tau))):
         return Trip("nan", -1, float("nan"), float("nan"))
