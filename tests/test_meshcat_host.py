@@ -11,6 +11,8 @@ import base64
 import ipaddress
 import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -166,3 +168,25 @@ def test_a_reused_replay_meshcat_holds_nothing_of_the_last_replay(tmp_path):
     assert len(fresh_commands) > 10
     assert fresh_commands == reused_commands
     assert _commands((tmp_path / "other.html").read_text()) != fresh_commands
+
+
+def test_a_replay_on_a_worker_thread_leaves_no_meshcat_for_another_thread(tmp_path):
+    """Drake aborts the process when a Meshcat is destroyed on a thread other than its own;
+    a Dask worker writes replays on a thread of its own, and the process ends on another."""
+    script = (
+        "import gc, sys, threading\n"
+        "from nsimp_drake.experiments.scenario import load_scenario, shorten\n"
+        "from nsimp_drake.experiments.simulation import simulate\n"
+        "from nsimp_drake.viz.replay import write_recording_html\n"
+        f"scenario = load_scenario({str(DIAGRAMS / 'collision.yaml')!r})\n"
+        "shorten(scenario, 0.3)\n"
+        "log, _ = simulate(scenario)\n"
+        "worker = threading.Thread(target=write_recording_html,\n"
+        f"                          args=(log, scenario, {str(tmp_path / 'r.html')!r}))\n"
+        "worker.start()\n"
+        "worker.join()\n"
+        "gc.collect()\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0 and "terminate called" not in done.stderr, done.stderr[-2000:]
+    assert (tmp_path / "r.html").stat().st_size > 10_000

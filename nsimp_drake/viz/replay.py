@@ -53,6 +53,8 @@ Reusable pieces for live scenes (e.g. `inspect`) are in `viz.meshcat_items`: `ad
 
 from __future__ import annotations
 
+import gc
+import threading
 from pathlib import Path
 
 from pydrake.geometry import Meshcat, MeshcatAnimation
@@ -98,9 +100,18 @@ def write_recording_html(log: RunLog, scenario: Scenario, path: Path, *, frame_r
     process's replay Meshcat is used (`viz.meshcat_host.replay_meshcat`: one server on
     localhost, reused and cleared; nothing waits for a browser).
     """
-    path = Path(path)
-    if meshcat is None:
-        meshcat = replay_meshcat()
+    path = _write_recording_html(log, scenario, Path(path), frame_rate_hz,
+                                 replay_meshcat() if meshcat is None else meshcat)
+    if threading.current_thread() is not threading.main_thread():
+        # The replay's systems and scene hold the Meshcat in reference cycles. Collected later
+        # on another thread, after this one has ended, they would destroy it there, which
+        # Drake aborts on (a Dask worker writes replays on a thread of its own).
+        gc.collect()
+    return path
+
+
+def _write_recording_html(log: RunLog, scenario: Scenario, path: Path, frame_rate_hz: float,
+                          meshcat: Meshcat) -> Path:
     meshcat.Delete(ROOT)
     scene = add_scene_items(meshcat, log, scenario, frame_rate_hz=frame_rate_hz)
 
