@@ -20,6 +20,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.law import ESTIMATORS, TaskReference
+from nsimp_drake.control.singularity import task_conditioning
 
 FIXTURE = Path(__file__).resolve().parent / "data" / "law_outputs_before_damping.npz"
 FIELDS = ("tau", "estimator_rate", "gamma", "nu", "e_t", "e_v")
@@ -32,11 +33,17 @@ LOWER, UPPER = PLANT.GetPositionLowerLimits(), PLANT.GetPositionUpperLimits()
 V_LIMIT = PLANT.GetVelocityUpperLimits()
 
 
-def mass_weighted_sigma_min(q: np.ndarray, m: int) -> float:
-    """σ_min(J B^-1/2) = sqrt(λ_min(J B⁻¹ Jᵀ)) of the first m rows of J at q."""
-    J = DYNAMICS.jacobian(q)[:m]
-    eigenvalues = np.linalg.eigvalsh(J @ np.linalg.solve(DYNAMICS.mass_matrix(q), J.T))
-    return float(np.sqrt(max(eigenvalues[0], 0.0)))
+def random_reference(rng: np.random.Generator, q: np.ndarray, estimator: str
+                     ) -> tuple[TaskReference, np.ndarray | None]:
+    """A reference near the hand's pose at q (0.3 rad, 5 cm), random twist, acceleration and
+    q_d within the limits, and a measured τ_ext [N m] for the estimators that read one."""
+    X_WE = DYNAMICS.pose(q)
+    X_WEd = RigidTransform(RollPitchYaw(rng.normal(0.0, 0.3, 3)).ToRotationMatrix()
+                           @ X_WE.rotation(), X_WE.translation() + rng.normal(0.0, 0.05, 3))
+    reference = TaskReference(X_WEd, rng.normal(0.0, 0.5, 6), rng.normal(0.0, 2.0, 6),
+                              rng.uniform(LOWER, UPPER))
+    tau_ext = rng.normal(0.0, 10.0, q.size) if estimator in ("measured", "literal") else None
+    return reference, tau_ext
 
 
 def fixture_inputs(m: int):
@@ -47,15 +54,11 @@ def fixture_inputs(m: int):
         estimator = ESTIMATORS[i % len(ESTIMATORS)]
         while True:
             q = rng.uniform(LOWER, UPPER)
-            if mass_weighted_sigma_min(q, m) >= SIGMA_FLOOR:
+            J = DYNAMICS.jacobian(q)[:m]
+            if task_conditioning(J, np.linalg.inv(DYNAMICS.mass_matrix(q))) >= SIGMA_FLOOR:
                 break
         v = rng.uniform(-1.0, 1.0, q.size) * V_LIMIT
-        X_WE = DYNAMICS.pose(q)
-        X_WEd = RigidTransform(RollPitchYaw(rng.normal(0.0, 0.3, 3)).ToRotationMatrix()
-                               @ X_WE.rotation(), X_WE.translation() + rng.normal(0.0, 0.05, 3))
-        reference = TaskReference(X_WEd, rng.normal(0.0, 0.5, 6), rng.normal(0.0, 2.0, 6),
-                                  rng.uniform(LOWER, UPPER))
-        tau_ext = rng.normal(0.0, 10.0, q.size) if estimator in ("measured", "literal") else None
+        reference, tau_ext = random_reference(rng, q, estimator)
         K_q, D_q = rng.uniform(1.0, 100.0, q.size), rng.uniform(1.0, 100.0, q.size)
         J_anchor = None
         if m == 3:

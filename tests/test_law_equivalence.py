@@ -28,13 +28,11 @@ import dataclasses
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform, RollPitchYaw
+from law_fixture_states import DYNAMICS, LOWER, UPPER, V_LIMIT, random_reference
 from reference_law import ReferenceLaw
 
-from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
-from nsimp_drake.control.law import ESTIMATORS, NullSpaceImpedanceLaw, TaskReference
+from nsimp_drake.control.law import ESTIMATORS, NullSpaceImpedanceLaw
 from nsimp_drake.control.nullspace import NullSpaceBasis
 from nsimp_drake.control.singularity import SingularityDamping, task_conditioning
 from nsimp_drake.experiments.benchmark_recording import LawInput, record_law_inputs
@@ -42,11 +40,6 @@ from nsimp_drake.experiments.scenario import load_scenario
 
 TOLERANCE = 1e-9
 COMPARED = ("tau", "estimator_rate", "gamma", "nu", "e_t", "e_v")
-
-PLANT, FRAME_E = make_arm_model_plant(p_FE_F=[0.0, 0.0, 0.1])
-DYNAMICS = ArmDynamics(PLANT, FRAME_E)
-LOWER, UPPER = PLANT.GetPositionLowerLimits(), PLANT.GetPositionUpperLimits()
-V_LIMIT = PLANT.GetVelocityUpperLimits()
 
 
 def relative_difference(fast, reference, v: np.ndarray) -> dict[str, float]:
@@ -139,12 +132,7 @@ def random_input(rng: np.random.Generator, m: int, estimator: str) -> LawInput:
                 and task_conditioning(J, np.linalg.inv(DYNAMICS.mass_matrix(q))) >= threshold):
             break
     v = rng.uniform(-1.0, 1.0, q.size) * V_LIMIT
-    X_WE = DYNAMICS.pose(q)
-    X_WEd = RigidTransform(RollPitchYaw(rng.normal(0.0, 0.3, 3)).ToRotationMatrix()
-                           @ X_WE.rotation(), X_WE.translation() + rng.normal(0.0, 0.05, 3))
-    reference = TaskReference(X_WEd, rng.normal(0.0, 0.5, 6), rng.normal(0.0, 2.0, 6),
-                              rng.uniform(LOWER, UPPER))
-    tau_ext = rng.normal(0.0, 10.0, q.size) if estimator in ("measured", "literal") else None
+    reference, tau_ext = random_reference(rng, q, estimator)
     gains = [rng.uniform(1.0, 100.0, q.size) for _ in range(2)] if rng.random() < 0.5 else None
     K_q, D_q = (None, None) if gains is None else gains
     return LawInput(0.0, q, v, reference, rng.normal(0.0, 50.0, q.size), tau_ext, K_q, D_q)
