@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from nsimp_drake.experiments.benchmark import format_tick_table, tick_benchmark
 from nsimp_drake.experiments.benchmark_recording import record_law_inputs
@@ -74,3 +75,21 @@ def test_bench_command_writes_json_table_and_plot(tmp_path, capsys):
     assert [row["n"] for row in result["scaling"]] == [7, 10, 14, 20]
     assert {"ratio_law_to_drake", "ratio_leaf_to_drake", "scaling_exponent"} <= set(result)
     assert (out / "benchmark.png").stat().st_size > 0 and (out / "benchmark.md").is_file()
+
+
+def test_bench_refuses_a_bad_out_before_it_starts(tmp_path, capsys, monkeypatch):
+    """`--out` is checked as a run's is: a file, or an earlier benchmark without --overwrite,
+    is one line and exit 2, before any timing."""
+    from nsimp_drake.cli import bench
+    from nsimp_drake.cli.main import main
+
+    monkeypatch.setattr(bench, "run_benchmark", lambda *a: pytest.fail("benchmark started"))
+    a_file = tmp_path / "a_file"
+    a_file.write_text("")
+    earlier = tmp_path / "earlier"
+    earlier.mkdir()
+    (earlier / "benchmark.json").write_text("{}")
+    for out, reason in ((a_file, "an existing file"), (earlier, "give --overwrite")):
+        assert main(["bench", "--out", str(out)]) == 2
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and "--out must be" in lines[0] and reason in lines[0], lines

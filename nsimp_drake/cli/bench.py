@@ -16,6 +16,7 @@ from nsimp_drake.experiments.benchmark_report import (
     run_benchmark,
     write_benchmark_json,
 )
+from nsimp_drake.experiments.run_output import OutputFolder
 from nsimp_drake.viz.benchmark_plots import plot_benchmark
 
 __all__ = ["add_bench_arguments", "main", "run_bench_from_args"]
@@ -28,6 +29,8 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
                         help="scenario whose run gives the states (default: the seed benchmark)")
     parser.add_argument("--out", type=Path, required=True,
                         help="output folder: benchmark.json, benchmark.md, benchmark.png")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace an earlier benchmark in --out (wholly)")
     parser.add_argument("--set", dest="overrides", default=None, help="YAML overrides of the scenario")
     parser.add_argument("--quick", action="store_true",
                         help="7 s runs (through the collision at 6 s), every 5th tick, fewer chain states")
@@ -38,15 +41,21 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run_bench_from_args(args: argparse.Namespace) -> int:
-    """Runs the benchmark of `args`, writes its files, prints its table."""
+    """Runs the benchmark of `args`, writes its files, prints its table.
+
+    `--out` is checked before the benchmark starts and written whole or not at all, as a
+    run's (`experiments.run_output.OutputFolder`).
+    """
+    folder = OutputFolder(args.out, args.overwrite)
     result = run_benchmark(args.scenario, args.overrides, args.quick, args.every, args.rounds,
                            args.clock)
     table = format_benchmark_table(result)
-    path = write_benchmark_json(result, args.out)
-    (args.out / "benchmark.md").write_text(table + "\n")
-    plot_benchmark(result, args.out)
+    with folder.staging() as stage:
+        write_benchmark_json(result, stage)
+        (stage / "benchmark.md").write_text(table + "\n")
+        plot_benchmark(result, stage)
     print(table)
-    print(f"wrote {path}, {args.out / 'benchmark.md'} and {args.out / 'benchmark.png'}")
+    print(f"wrote {args.out}/benchmark.json, benchmark.md and benchmark.png")
     return 0
 
 

@@ -40,8 +40,8 @@ from nsimp_drake.validation import FieldError
 
 __all__ = ["RUN_MARKERS", "Extra", "OutputFolder", "atomic_file", "write_run"]
 
-RUN_MARKERS = ("metrics.json", "comparison.json")
-"""Files that mark a folder as holding an earlier run (of `run` or `compare`)."""
+RUN_MARKERS = ("metrics.json", "comparison.json", "benchmark.json")
+"""Files that mark a folder as holding an earlier run (of `run`, `compare` or `bench`)."""
 
 Extra = Callable[[RunLog, Scenario, Path], Any]
 """An optional output of a run, written into its folder: (log, scenario, run folder)."""
