@@ -24,7 +24,6 @@ from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.arms.payload import PayloadConfig
 from nsimp_drake.cli import main
-from nsimp_drake.cli.bench import main as benchmark_main
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import ControlStep, NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.limits import ControllerLimitsConfig
@@ -84,7 +83,6 @@ __all__ = [
     "SingularityDamping",
     "TaskReference",
     "add_inspect_arguments",
-    "benchmark_main",
     "browser_unavailable_reason",
     "compute_metrics",
     "image_stats",

@@ -16,7 +16,7 @@ Usage:
 
 import sys
 
-from nsimp_drake import benchmark_main
+from nsimp_drake import main
 
 if __name__ == "__main__":
-    sys.exit(benchmark_main(sys.argv[1:]))
+    sys.exit(main(["bench", *sys.argv[1:]]))

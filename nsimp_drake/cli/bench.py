@@ -19,11 +19,11 @@ from nsimp_drake.experiments.benchmark_report import (
 from nsimp_drake.experiments.run_output import OutputFolder
 from nsimp_drake.viz.benchmark_plots import plot_benchmark
 
-__all__ = ["add_bench_arguments", "main", "run_bench_from_args"]
+__all__ = ["add_bench_arguments", "run_bench_from_args"]
 
 
 def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of `bench` (shared by `nsimp-drake bench` and `scripts/benchmark.py`)."""
+    """The options of `nsimp-drake bench` (`scripts/benchmark.py` runs the same command)."""
     parser.add_argument("scenario", nargs="?", type=Path,
                         default=Path("diagrams/seed_benchmark.yaml"),
                         help="scenario whose run gives the states (default: the seed benchmark)")
@@ -58,10 +58,3 @@ def run_bench_from_args(args: argparse.Namespace) -> int:
     print(f"wrote {args.out}/benchmark.json, benchmark.md and benchmark.png")
     return 0
 
-
-def main(argv: list[str] | None = None) -> int:
-    """`scripts/benchmark.py`: the same as `nsimp-drake bench`."""
-    parser = argparse.ArgumentParser(prog="benchmark", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_bench_arguments(parser)
-    return run_bench_from_args(parser.parse_args(argv))

@@ -10,7 +10,11 @@ from collections import Counter
 from pathlib import Path
 
 from nsimp_drake.experiments.engine import DEFAULT_WORKERS
-from nsimp_drake.experiments.run_status import RUN_STATES, RunStatus, experiment_exit_code
+from nsimp_drake.experiments.run_status import (
+    RUN_STATES,
+    RunStatus,
+    experiment_exit_code,
+)
 from nsimp_drake.experiments.sweep import run_sweep
 from nsimp_drake.experiments.sweep_results import (
     reproduce_command,
