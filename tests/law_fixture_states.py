@@ -12,6 +12,8 @@ later law, it is the yardstick.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +23,8 @@ from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.law import ESTIMATORS, TaskReference
 from nsimp_drake.control.singularity import task_conditioning
+from nsimp_drake.experiments.benchmark_recording import Recording, record_law_inputs
+from nsimp_drake.experiments.scenario import load_scenario
 
 FIXTURE = Path(__file__).resolve().parent / "data" / "law_outputs_before_damping.npz"
 FIELDS = ("tau", "estimator_rate", "gamma", "nu", "e_t", "e_v")
@@ -31,6 +35,16 @@ PLANT, FRAME_E = make_arm_model_plant(p_FE_F=[0.0, 0.0, 0.1])
 DYNAMICS = ArmDynamics(PLANT, FRAME_E)
 LOWER, UPPER = PLANT.GetPositionLowerLimits(), PLANT.GetPositionUpperLimits()
 V_LIMIT = PLANT.GetVelocityUpperLimits()
+
+
+@functools.cache
+def seed_benchmark_recording() -> Recording:
+    """The controller's inputs at every tick of 3 s of the seed benchmark, its collision moved
+    to 1.5 s (one simulation, shared by the test modules that replay it)."""
+    scenario = load_scenario("diagrams/seed_benchmark.yaml", "{metrics_start_s: 0.5}")
+    pulse = dataclasses.replace(scenario.disturbances[0], start_s=1.5)
+    # Cut to 3 s after the pulse moved: a pulse after the end is refused, not dropped.
+    return record_law_inputs(dataclasses.replace(scenario, disturbances=[pulse], duration_s=3.0))
 
 
 def random_reference(rng: np.random.Generator, q: np.ndarray, estimator: str

@@ -28,15 +28,21 @@ import dataclasses
 
 import numpy as np
 import pytest
-from law_fixture_states import DYNAMICS, LOWER, UPPER, V_LIMIT, random_reference
+from law_fixture_states import (
+    DYNAMICS,
+    LOWER,
+    UPPER,
+    V_LIMIT,
+    random_reference,
+    seed_benchmark_recording,
+)
 from reference_law import ReferenceLaw
 
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import ESTIMATORS, NullSpaceImpedanceLaw
 from nsimp_drake.control.nullspace import NullSpaceBasis
 from nsimp_drake.control.singularity import SingularityDamping, task_conditioning
-from nsimp_drake.experiments.benchmark_recording import LawInput, record_law_inputs
-from nsimp_drake.experiments.scenario import load_scenario
+from nsimp_drake.experiments.benchmark_recording import LawInput
 
 TOLERANCE = 1e-9
 COMPARED = ("tau", "estimator_rate", "gamma", "nu", "e_t", "e_v")
@@ -78,11 +84,7 @@ def with_estimator(law: NullSpaceImpedanceLaw, estimator: str) -> NullSpaceImped
 @pytest.fixture(scope="module")
 def closed_loop_inputs():
     """The controller's inputs at every tick of 3 s of the seed benchmark, collision at 1.5 s."""
-    scenario = load_scenario("diagrams/seed_benchmark.yaml", "{metrics_start_s: 0.5}")
-    pulse = dataclasses.replace(scenario.disturbances[0], start_s=1.5)
-    # Cut to 3 s after the pulse moved: a pulse after the end is refused, not dropped.
-    scenario = dataclasses.replace(scenario, disturbances=[pulse], duration_s=3.0)
-    recording = record_law_inputs(scenario)
+    recording = seed_benchmark_recording()
     law = recording.controller.law
     assert law.limits is not None  # the run's law enforced them
     inputs = [dataclasses.replace(x, tau_previous=None) for x in recording.inputs]
@@ -174,9 +176,11 @@ def test_fast_law_equals_reference_at_random_states(m):
 
 
 def test_a_wrong_term_is_caught():
-    """The comparison can fail: a doubled Ḃ (what a lost ½ in zᵀ C z = ½ zᵀ Ḃ z does to μ_ν)."""
+    """The comparison can fail: a doubled Ḃ (what a lost ½ in zᵀ C z = ½ zᵀ Ḃ z does to μ_ν),
+    in the numpy law (test_law_kernel.py mutates the compiled kernel)."""
     rng = np.random.default_rng(0)
-    law = NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), 6, "momentum")
+    law = NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), 6, "momentum",
+                                compiled=False)
     reference = ReferenceLaw(law)
     x = random_input(rng, 6, "momentum")
     null = law.null_space_terms

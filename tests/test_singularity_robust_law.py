@@ -76,13 +76,16 @@ def sigma_at(q: np.ndarray, m: int) -> float:
 @pytest.mark.parametrize("m", [6, 3])
 def test_law_equals_the_law_before_damping_above_the_threshold(m):
     """At the recorded states with σ ≥ the threshold, the damped law (with the default damping)
-    gives what the law gave before it existed, to 1e-12 of each field's scale."""
+    gives what the law gave before it existed, to 1e-12 of each field's scale.
+
+    The numpy law, whose arithmetic is the recorded one's; the compiled kernel rounds in
+    another order, and test_law_kernel.py pins it to the numpy law to 1e-9."""
     recorded = np.load(FIXTURE)
 
     def make_law(estimator, m, J_anchor):
         basis = None if J_anchor is None else NullSpaceBasis.anchored_at(J_anchor)
         return NullSpaceImpedanceLaw(DYNAMICS, NullSpaceImpedanceGains(), m, estimator, basis,
-                                     singularity=DAMPING)
+                                     singularity=DAMPING, compiled=False)
 
     found, refused = evaluate_all(make_law, m)
     np.testing.assert_array_equal(refused, recorded[f"m{m}_refused"])

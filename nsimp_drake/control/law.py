@@ -19,6 +19,10 @@ a threshold, J# becomes the damped J#_λ and Z the damped basis `NullSpaceBasis.
 all three points of the central difference; above it the law is exactly the undamped one.
 With `limits` (`control.limits`), the joint-limit avoidance joins the posture torque, and the
 command is then damped near the velocity limits, saturated and rate limited.
+
+For r = 1 the arithmetic between the model calls and the limits runs compiled
+(`control.law_kernel`), wherever that step is the undamped law with diagonal gains; the
+numpy code here (`_numpy_core`) is the law everywhere else, and the kernel's yardstick.
 """
 
 from __future__ import annotations
@@ -121,13 +125,15 @@ class NullSpaceImpedanceLaw:
       singularity: where the damped inverse and basis take over; None for the undamped law
         everywhere (which raises LinAlgError where J loses rank).
       limits: the limits the law enforces on its command; None for none.
+      compiled: evaluate the common r = 1 case with the compiled `law_kernel` (the same
+        arithmetic, several times faster); False keeps every step in numpy.
     """
 
     def __init__(self, dynamics: ArmModel, gains: NullSpaceImpedanceGains,
                  task_dimension: int = 6, estimator: str = "momentum",
                  basis: NullSpaceBasis | None = None, derivative_step: float = 1e-5,
                  singularity: SingularityDamping | None = None,
-                 limits: ControllerLimits | None = None):
+                 limits: ControllerLimits | None = None, compiled: bool = True):
         if estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
         self.dynamics = dynamics
@@ -155,6 +161,17 @@ class NullSpaceImpedanceLaw:
             singularity.validate()
         self.singularity = singularity
         self.limits = limits
+        self._kernel = None
+        if compiled and self.r == 1:
+            # Imported here: numba loads in a second, and only a law that runs needs it.
+            from nsimp_drake.control.law_kernel import ESTIMATOR_CODES, r1_law_kernel
+            self._kernel = r1_law_kernel
+            self._estimator_code = ESTIMATOR_CODES[estimator]
+            d = self._diagonal
+            self._task_gains = np.array((d["D_v"], d["K_v"]))
+            self._joint_gains = np.array((d["K_I"], d["K_gamma"]))
+            self._threshold = (0.0 if singularity is None else float(singularity.threshold))
+            self._zeros = np.zeros(self.n)
 
     def conditioning(self, J: np.ndarray, B_inverse: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(σ, λ²) at J (..., m, n) and B⁻¹ (..., n, n): σ_min(J B^-1/2) and the damping there.
@@ -223,16 +240,67 @@ class NullSpaceImpedanceLaw:
         m, d = self.m, self._diagonal
         if self.estimator in ESTIMATORS_NEEDING_TAU_EXT and tau_ext_measured is None:
             raise ValueError(f"estimator {self.estimator!r} needs a measured tau_ext")
-        K_q = d["K_q"] if K_q is None else np.asarray(K_q)
-        D_q = d["D_q"] if D_q is None else np.asarray(D_q)
+        K_q = d["K_q"] if K_q is None else np.asarray(K_q, float)
+        D_q = d["D_q"] if D_q is None else np.asarray(D_q, float)
         terms = self.dynamics.terms(q, v)
-        B, J, Jdot_v = terms.B, terms.J[:m], terms.Jdot_v[:m]
-        # ndarray.dot rather than @ throughout: the same product, with less overhead on
-        # arrays this small.
         e_t = reference.X_WEd.translation() - terms.X_WE.translation()
         if m == 6:
             e_t = np.concatenate((e_t, orientation_error(reference.X_WEd.rotation(),
                                                          terms.X_WE.rotation())))
+        avoidance = None if self.limits is None else avoidance_torque(q, self.limits)
+        core = None
+        if self._kernel is not None and K_q.ndim == 1 and D_q.ndim == 1:
+            core = self._compiled_core(q, v, reference, estimator_state, tau_ext_measured, K_q,
+                                       D_q, terms, e_t, avoidance)
+        if core is None:
+            core = self._numpy_core(q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
+                                    terms, e_t, avoidance)
+        tau, rate, gamma, e_v, nu, sigma, damping_sq, Z, Lambda_nu = core
+        activity = np.zeros(len(LIMIT_NAMES))
+        command = tau
+        if self.limits is not None:
+            if avoidance is not None:  # the torque it adds: B Z Λ_ν⁻¹ Zᵀ τ_jl
+                through = Z.T.dot(avoidance)
+                through = (through / Lambda_nu[0] if self.r == 1
+                           else np.linalg.solve(Lambda_nu, through))
+                activity[2] = np.max(np.abs(terms.B.dot(Z.dot(through))))
+            command = limit_command(tau, v, tau_previous, self.limits, activity)
+            if command is not tau and self.estimator == "momentum":
+                # The observer integrates τ + Cᵀ q̇ − g with the torque the arm receives.
+                rate = rate - self._diagonal["K_I"] * (command - tau)
+        return ControlStep(tau=command, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
+                           estimator_rate=rate, X_WE=terms.X_WE, sigma=sigma,
+                           damping_sq=damping_sq, tau_unlimited=tau, limit_activity=activity)
+
+    def _compiled_core(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
+                       terms, e_t, avoidance) -> tuple | None:
+        """`_numpy_core`'s result from `law_kernel.r1_law_kernel`, or None where the kernel
+        declines (q̇ = 0, or a step the numpy law must take: damped, or J without full rank)."""
+        difference = central_difference_points(q, v, self.derivative_step)
+        if difference is None:
+            return None
+        points, factor = difference
+        m = self.m
+        B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
+        ok, tau, rate, gamma, e_v, nu, sigma, z, inertia = self._kernel(
+            terms.B, terms.Cv, terms.g, terms.J[:m], terms.Jdot_v[:m], B_points, J_points[:, :m],
+            factor, q, v, e_t, reference.V_WEd[:m], reference.A_WEd[:m], reference.q_d,
+            np.asarray(estimator_state, float),
+            self._zeros if tau_ext_measured is None else np.asarray(tau_ext_measured, float),
+            self._zeros if avoidance is None else avoidance, K_q, D_q, self._task_gains,
+            self._joint_gains, self._diagonal["D_nu"][0], self._estimator_code, self._threshold)
+        if not ok:
+            return None
+        return (tau, rate, gamma, e_v, np.array([nu]), float(sigma), 0.0, z[:, None],
+                np.array([[inertia]]))
+
+    def _numpy_core(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q, terms,
+                    e_t, avoidance) -> tuple:
+        """(τ before the limits, estimator rate, γ, e_v, ν, σ, λ², Z, Λ_ν): the law with numpy."""
+        m, d = self.m, self._diagonal
+        B, J, Jdot_v = terms.B, terms.J[:m], terms.Jdot_v[:m]
+        # ndarray.dot rather than @ throughout: the same product, with less overhead on
+        # arrays this small.
         e_v = reference.V_WEd[:m] - J.dot(v)
 
         B_inverse = np.linalg.inv(B)
@@ -250,7 +318,6 @@ class NullSpaceImpedanceLaw:
         e_nu = -nu
         # K_q e_q + D_q ė_q with e_q = q_d − q and ė_q = −q̇.
         posture = _times(K_q, reference.q_d - q) - _times(D_q, v)
-        avoidance = None if self.limits is None else avoidance_torque(q, self.limits)
         if avoidance is not None:
             posture = posture + avoidance
         impedance = mu_nu.dot(e_nu) + d["D_nu"] * e_nu + Z.T.dot(posture)
@@ -272,21 +339,7 @@ class NullSpaceImpedanceLaw:
             rate = -d["K_I"] * gamma + tau_ext_measured + cross_term
         else:
             rate = np.zeros(self.n)
-        activity = np.zeros(len(LIMIT_NAMES))
-        command = tau
-        if self.limits is not None:
-            if avoidance is not None:  # the torque it adds: B Z Λ_ν⁻¹ Zᵀ τ_jl
-                through = Z.T.dot(avoidance)
-                through = (through / Lambda_nu[0] if self.r == 1
-                           else np.linalg.solve(Lambda_nu, through))
-                activity[2] = np.max(np.abs(B.dot(Z.dot(through))))
-            command = limit_command(tau, v, tau_previous, self.limits, activity)
-            if command is not tau and self.estimator == "momentum":
-                # The observer integrates τ + Cᵀ q̇ − g with the torque the arm receives.
-                rate = rate - d["K_I"] * (command - tau)
-        return ControlStep(tau=command, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
-                           estimator_rate=rate, X_WE=terms.X_WE, sigma=sigma,
-                           damping_sq=damping_sq, tau_unlimited=tau, limit_activity=activity)
+        return tau, rate, gamma, e_v, nu, sigma, damping_sq, Z, Lambda_nu
 
     def _gamma(self, estimator_state: np.ndarray, B: np.ndarray, v: np.ndarray) -> np.ndarray:
         if self.estimator == "momentum":

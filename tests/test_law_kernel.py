@@ -1,0 +1,157 @@
+"""The compiled kernel (`control.law_kernel`) computes the same law as the numpy one.
+
+`NullSpaceImpedanceLaw` evaluates the common r = 1 step with the kernel and every other
+step with numpy; `compiled=False` keeps them all in numpy. The kernel changes only the
+order of floating-point operations, so every output must agree to 1e-9 relative:
+
+(a) along 3 s of the seed benchmark with its collision moved into it (every tick, the
+    run's own law with its limits and torque-rate state), for the four estimators;
+(b) at 10⁴ random states: q anywhere within the limits (so the joint-limit avoidance acts
+    at many of them), q̇ up to the velocity limits, random references, gains, estimator
+    states and previous commands, the four estimators, with and without the limits.
+
+Where the kernel declines (σ below the damping threshold, q̇ = 0, matrix gains), the
+law takes the numpy path, so there the two are identical.
+
+`test_law_equivalence.py` pins the compiled law to the frozen reference law as well.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import law_fixture_states as fixture
+import numpy as np
+import pytest
+
+from nsimp_drake.arms.config import default_arm
+from nsimp_drake.control.gains import NullSpaceImpedanceGains
+from nsimp_drake.control.law import ESTIMATORS, NullSpaceImpedanceLaw
+from nsimp_drake.control.limits import ControllerLimitsConfig
+from nsimp_drake.control.singularity import SingularityDamping, task_conditioning
+from nsimp_drake.experiments.benchmark_recording import LawInput
+
+TOLERANCE = 1e-9
+COMPARED = ("tau", "estimator_rate", "gamma", "nu", "e_t", "e_v", "tau_unlimited",
+            "limit_activity")
+LIMITS = ControllerLimitsConfig().resolve(default_arm().limits, 1e-3)
+
+
+def numpy_twin(law: NullSpaceImpedanceLaw) -> NullSpaceImpedanceLaw:
+    """The same law (model, gains, basis, damping, limits), all in numpy."""
+    twin = NullSpaceImpedanceLaw(law.dynamics, NullSpaceImpedanceGains(), law.m, law.estimator,
+                                 law.basis, law.derivative_step, law.singularity, law.limits,
+                                 compiled=False)
+    twin.gains, twin._diagonal = law.gains, law._diagonal
+    return twin
+
+
+def relative_difference(fast, slow) -> float:
+    """The largest max |fast − slow| / max(|slow|, 1e-3) over `COMPARED` and σ."""
+    worst = abs(fast.sigma - slow.sigma) / max(abs(slow.sigma), 1e-3) if np.isfinite(
+        slow.sigma) else float(fast.sigma != slow.sigma)
+    for field in COMPARED:
+        a, b = getattr(fast, field), getattr(slow, field)
+        worst = max(worst, np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-3))
+    return worst
+
+
+def worst_difference(law: NullSpaceImpedanceLaw, inputs: list[LawInput]) -> float:
+    twin = numpy_twin(law)
+    return max(relative_difference(x.evaluate(law), x.evaluate(twin)) for x in inputs)
+
+
+@pytest.fixture(scope="module")
+def closed_loop():
+    """The run's law and its inputs at every tick of 3 s of the seed benchmark."""
+    recording = fixture.seed_benchmark_recording()
+    return recording.controller.law, recording.inputs
+
+
+def test_the_run_uses_the_kernel(closed_loop):
+    law, inputs = closed_loop
+    assert law._kernel is not None and law.limits is not None
+    calls = []
+    kernel = law._kernel
+    law._kernel = lambda *args: calls.append(1) or kernel(*args)
+    try:
+        for x in inputs[1:200]:
+            x.evaluate(law)
+    finally:
+        law._kernel = kernel
+    assert len(calls) == 199  # every moving tick, none declined
+
+
+@pytest.mark.parametrize("estimator", ESTIMATORS)
+def test_kernel_equals_numpy_along_the_seed_benchmark(closed_loop, estimator):
+    law, inputs = closed_loop
+    if estimator != law.estimator:
+        law = NullSpaceImpedanceLaw(law.dynamics, NullSpaceImpedanceGains(), law.m, estimator,
+                                    law.basis, law.derivative_step, law.singularity, law.limits)
+        rng = np.random.default_rng(2)
+        inputs = [dataclasses.replace(x, tau_ext_measured=rng.normal(0.0, 5.0, law.n))
+                  for x in inputs]
+    worst = worst_difference(law, inputs)
+    print(f"\n{estimator}: worst relative difference along the run {worst:.2e}")
+    assert worst <= TOLERANCE
+
+
+def random_input(rng: np.random.Generator, estimator: str) -> LawInput:
+    """A random state within the limits, well conditioned or not, and a previous command."""
+    q = rng.uniform(fixture.LOWER, fixture.UPPER)
+    v = rng.uniform(-1.0, 1.0, q.size) * fixture.V_LIMIT
+    reference, tau_ext = fixture.random_reference(rng, q, estimator)
+    K_q, D_q = (rng.uniform(1.0, 100.0, q.size) for _ in range(2))
+    tau_previous = rng.normal(0.0, 30.0, q.size) if rng.random() < 0.5 else None
+    return LawInput(0.0, q, v, reference, rng.normal(0.0, 50.0, q.size), tau_ext, K_q, D_q,
+                    tau_previous)
+
+
+def test_kernel_equals_numpy_at_random_states():
+    """10⁴ states, the four estimators in turn, half with the limits."""
+    rng = np.random.default_rng(31)
+    laws = {(estimator, limited): NullSpaceImpedanceLaw(
+        fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, estimator, singularity=SingularityDamping(),
+        limits=LIMITS if limited else None) for estimator in ESTIMATORS for limited in (0, 1)}
+    twins = {key: numpy_twin(law) for key, law in laws.items()}
+    worst, avoided, damped = 0.0, 0, 0
+    for i in range(10_000):
+        key = (ESTIMATORS[i % 4], (i // 4) % 2)
+        x = random_input(rng, key[0])
+        fast, slow = x.evaluate(laws[key]), x.evaluate(twins[key])
+        worst = max(worst, relative_difference(fast, slow))
+        avoided += int(fast.limit_activity[2] > 0.0)
+        damped += int(slow.damping_sq > 0.0)
+    print(f"\nworst relative difference {worst:.2e}; avoidance acted at {avoided}, "
+          f"damped at {damped}")
+    assert avoided > 1000 and damped > 10  # both paths of the law were exercised
+    assert worst <= TOLERANCE
+
+
+def test_where_the_kernel_declines_the_numpy_law_runs():
+    """A state below the damping threshold, and the arm at rest: the same numbers exactly."""
+    rng = np.random.default_rng(5)
+    law = NullSpaceImpedanceLaw(fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, "momentum",
+                                singularity=SingularityDamping(), limits=LIMITS)
+    twin = numpy_twin(law)
+    q_stretched = np.array([0.1, 0.3, 0.2, 0.05, 0.1, 0.4, 0.0])  # elbow nearly straight
+    J = fixture.DYNAMICS.jacobian(q_stretched)[:6]
+    assert task_conditioning(J, np.linalg.inv(fixture.DYNAMICS.mass_matrix(q_stretched))) < 0.1
+    for q, v in ((q_stretched, rng.normal(0.0, 0.3, 7)), (q_stretched, np.zeros(7)),
+                 (rng.uniform(0.5 * fixture.LOWER, 0.5 * fixture.UPPER), np.zeros(7))):
+        reference, _ = fixture.random_reference(rng, q, "momentum")
+        x = LawInput(0.0, q, v, reference, rng.normal(0.0, 5.0, 7), None, None, None)
+        fast, slow = x.evaluate(law), x.evaluate(twin)
+        for field in COMPARED:
+            np.testing.assert_array_equal(getattr(fast, field), getattr(slow, field))
+
+
+def test_a_wrong_kernel_is_caught():
+    """The comparison can fail: a kernel given |v|/h for the difference's factor |v|/(2h)."""
+    rng = np.random.default_rng(0)
+    law = NullSpaceImpedanceLaw(fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, "momentum")
+    twin = numpy_twin(law)
+    kernel = law._kernel
+    law._kernel = lambda *args: kernel(*args[:7], 2.0 * args[7], *args[8:])
+    x = random_input(rng, "momentum")
+    assert relative_difference(x.evaluate(law), x.evaluate(twin)) > 1e3 * TOLERANCE
