@@ -114,17 +114,25 @@ def test_kernel_equals_numpy_at_random_states():
         fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, estimator, singularity=SingularityDamping(),
         limits=LIMITS if limited else None) for estimator in ESTIMATORS for limited in (0, 1)}
     twins = {key: numpy_twin(law) for key, law in laws.items()}
-    worst, avoided, damped = 0.0, 0, 0
+    worst, avoided, damped, limited, unlimited = 0.0, 0, 0, 0, 0
     for i in range(10_000):
         key = (ESTIMATORS[i % 4], (i // 4) % 2)
         x = random_input(rng, key[0])
+        if rng.random() < 0.5:  # a last command near this one, as in a run
+            near = x.evaluate(twins[key]).tau_unlimited + rng.normal(0.0, 0.5, x.q.size)
+            x = dataclasses.replace(x, tau_previous=near)
         fast, slow = x.evaluate(laws[key]), x.evaluate(twins[key])
         worst = max(worst, relative_difference(fast, slow))
         avoided += int(fast.limit_activity[2] > 0.0)
         damped += int(slow.damping_sq > 0.0)
+        if key[1]:
+            acted = bool(np.any(slow.tau != slow.tau_unlimited))
+            limited, unlimited = limited + acted, unlimited + (not acted)
     print(f"\nworst relative difference {worst:.2e}; avoidance acted at {avoided}, "
-          f"damped at {damped}")
-    assert avoided > 1000 and damped > 10  # both paths of the law were exercised
+          f"damped at {damped}; a limit on the command acted at {limited}, none at {unlimited}")
+    # Every path of the law was exercised: avoidance, damping, and the limits acting or not
+    # (random references and speeds are harsh: no limit acts at about 2 % of these states).
+    assert avoided > 1000 and damped > 10 and limited > 500 and unlimited > 50
     assert worst <= TOLERANCE
 
 

@@ -20,9 +20,9 @@ all three points of the central difference; above it the law is exactly the unda
 With `limits` (`control.limits`), the joint-limit avoidance joins the posture torque, and the
 command is then damped near the velocity limits, saturated and rate limited.
 
-For r = 1 the arithmetic between the model calls and the limits runs compiled
-(`control.law_kernel`), wherever that step is the undamped law with diagonal gains; the
-numpy code here (`_numpy_core`) is the law everywhere else, and the kernel's yardstick.
+For r = 1 the arithmetic from the model's terms to the torque before the limits runs
+compiled (`control.law_kernel`), wherever that step is the undamped law with diagonal gains;
+the numpy code here (`_numpy_step`) is the law everywhere else, and the kernel's yardstick.
 """
 
 from __future__ import annotations
@@ -106,6 +106,22 @@ class NullSpaceTerms:
     B_dot: np.ndarray  # Ḃ, the derivative of B along q̇ [kg m²/s], (n, n)
 
 
+def _kernel_limits(limits: ControllerLimits | None, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """`limits` as `law_kernel.r1_law_kernel` reads them: the (7, n) table, ±inf where a limit
+    is off, and [δ, k] of the avoidance (δ = −1: off)."""
+    inf = np.full(n, np.inf)
+    if limits is None:
+        return np.array((-inf, inf, -inf, inf, inf, inf, inf)), np.array((-1.0, 0.0))
+    avoiding = limits.margin is not None
+    table = np.array((limits.margin_lower if avoiding else -inf,
+                      limits.margin_upper if avoiding else inf,
+                      limits.limits.position_lower, limits.limits.position_upper,
+                      inf if limits.velocity_onset is None else limits.onset_speed,
+                      inf if limits.effort is None else limits.effort,
+                      inf if limits.torque_step is None else limits.torque_step), float)
+    return table, np.array((limits.margin if avoiding else -1.0, limits.stiffness), float)
+
+
 def _times(gain: np.ndarray, x: np.ndarray) -> np.ndarray:
     """gain · x for a gain given by its diagonal (n,) or as a matrix (n, n)."""
     return gain * x if gain.ndim == 1 else gain.dot(x)
@@ -172,6 +188,8 @@ class NullSpaceImpedanceLaw:
             self._joint_gains = np.array((d["K_I"], d["K_gamma"]))
             self._threshold = (0.0 if singularity is None else float(singularity.threshold))
             self._zeros = np.zeros(self.n)
+            self._no_previous = np.full(self.n, np.nan)
+            self._limit_table, self._avoidance = _kernel_limits(limits, self.n)
 
     def conditioning(self, J: np.ndarray, B_inverse: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(σ, λ²) at J (..., m, n) and B⁻¹ (..., n, n): σ_min(J B^-1/2) and the damping there.
@@ -237,70 +255,73 @@ class NullSpaceImpedanceLaw:
         tunes them live. `tau_previous` [N m] is the last command, for the torque-rate limit
         (none without it).
         """
-        m, d = self.m, self._diagonal
+        d = self._diagonal
         if self.estimator in ESTIMATORS_NEEDING_TAU_EXT and tau_ext_measured is None:
             raise ValueError(f"estimator {self.estimator!r} needs a measured tau_ext")
         K_q = d["K_q"] if K_q is None else np.asarray(K_q, float)
         D_q = d["D_q"] if D_q is None else np.asarray(D_q, float)
         terms = self.dynamics.terms(q, v)
-        e_t = reference.X_WEd.translation() - terms.X_WE.translation()
-        if m == 6:
-            e_t = np.concatenate((e_t, orientation_error(reference.X_WEd.rotation(),
-                                                         terms.X_WE.rotation())))
-        avoidance = None if self.limits is None else avoidance_torque(q, self.limits)
-        core = None
+        step = None
         if self._kernel is not None and K_q.ndim == 1 and D_q.ndim == 1:
-            core = self._compiled_core(q, v, reference, estimator_state, tau_ext_measured, K_q,
-                                       D_q, terms, e_t, avoidance)
-        if core is None:
-            core = self._numpy_core(q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
-                                    terms, e_t, avoidance)
-        tau, rate, gamma, e_v, nu, sigma, damping_sq, Z, Lambda_nu = core
-        activity = np.zeros(len(LIMIT_NAMES))
+            step = self._compiled_step(q, v, reference, estimator_state, tau_ext_measured, K_q,
+                                       D_q, tau_previous, terms)
+        if step is None:
+            step = self._numpy_step(q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
+                                    tau_previous, terms)
+        return step
+
+    def _limited_step(self, tau, rate, gamma, e_t, e_v, nu, sigma, damping_sq, v, tau_previous,
+                      X_WE, activity, may_limit: bool = True) -> ControlStep:
+        """The step, with the command after `limit_command` (where `may_limit`) and the
+        observer's rate for the torque the arm receives."""
         command = tau
-        if self.limits is not None:
-            if avoidance is not None:  # the torque it adds: B Z Λ_ν⁻¹ Zᵀ τ_jl
-                through = Z.T.dot(avoidance)
-                through = (through / Lambda_nu[0] if self.r == 1
-                           else np.linalg.solve(Lambda_nu, through))
-                activity[2] = np.max(np.abs(terms.B.dot(Z.dot(through))))
+        if self.limits is not None and may_limit:
             command = limit_command(tau, v, tau_previous, self.limits, activity)
             if command is not tau and self.estimator == "momentum":
                 # The observer integrates τ + Cᵀ q̇ − g with the torque the arm receives.
                 rate = rate - self._diagonal["K_I"] * (command - tau)
         return ControlStep(tau=command, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
-                           estimator_rate=rate, X_WE=terms.X_WE, sigma=sigma,
-                           damping_sq=damping_sq, tau_unlimited=tau, limit_activity=activity)
+                           estimator_rate=rate, X_WE=X_WE, sigma=sigma, damping_sq=damping_sq,
+                           tau_unlimited=tau, limit_activity=activity)
 
-    def _compiled_core(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
-                       terms, e_t, avoidance) -> tuple | None:
-        """`_numpy_core`'s result from `law_kernel.r1_law_kernel`, or None where the kernel
-        declines (q̇ = 0, or a step the numpy law must take: damped, or J without full rank)."""
+    def _compiled_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
+                       tau_previous, terms) -> ControlStep | None:
+        """The step from `law_kernel.r1_law_kernel`, or None where the kernel declines
+        (q̇ = 0, or a step the numpy law must take: damped, or J without full rank)."""
         difference = central_difference_points(q, v, self.derivative_step)
         if difference is None:
             return None
         points, factor = difference
         m = self.m
         B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
-        ok, tau, rate, gamma, e_v, nu, sigma, z, inertia = self._kernel(
+        X_WEd, X_WE = reference.X_WEd, terms.X_WE
+        ok, tau, rate, gamma, e_t, e_v, nu, sigma, through, may_limit = self._kernel(
             terms.B, terms.Cv, terms.g, terms.J[:m], terms.Jdot_v[:m], B_points, J_points[:, :m],
-            factor, q, v, e_t, reference.V_WEd[:m], reference.A_WEd[:m], reference.q_d,
+            factor, q, v, X_WEd.translation(), X_WEd.rotation().matrix(), X_WE.translation(),
+            X_WE.rotation().matrix(), reference.V_WEd[:m], reference.A_WEd[:m], reference.q_d,
             np.asarray(estimator_state, float),
             self._zeros if tau_ext_measured is None else np.asarray(tau_ext_measured, float),
-            self._zeros if avoidance is None else avoidance, K_q, D_q, self._task_gains,
-            self._joint_gains, self._diagonal["D_nu"][0], self._estimator_code, self._threshold)
+            K_q, D_q, self._task_gains, self._joint_gains, self._diagonal["D_nu"][0],
+            self._estimator_code, self._threshold, self._limit_table, self._avoidance,
+            self._no_previous if tau_previous is None else np.asarray(tau_previous, float))
         if not ok:
             return None
-        return (tau, rate, gamma, e_v, np.array([nu]), float(sigma), 0.0, z[:, None],
-                np.array([[inertia]]))
+        activity = np.zeros(len(LIMIT_NAMES))
+        activity[2] = through
+        return self._limited_step(tau, rate, gamma, e_t, e_v, np.array([nu]), float(sigma), 0.0,
+                                  v, tau_previous, X_WE, activity, may_limit)
 
-    def _numpy_core(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q, terms,
-                    e_t, avoidance) -> tuple:
-        """(τ before the limits, estimator rate, γ, e_v, ν, σ, λ², Z, Λ_ν): the law with numpy."""
+    def _numpy_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
+                    tau_previous, terms) -> ControlStep:
+        """The step, with numpy throughout."""
         m, d = self.m, self._diagonal
         B, J, Jdot_v = terms.B, terms.J[:m], terms.Jdot_v[:m]
         # ndarray.dot rather than @ throughout: the same product, with less overhead on
         # arrays this small.
+        e_t = reference.X_WEd.translation() - terms.X_WE.translation()
+        if m == 6:
+            e_t = np.concatenate((e_t, orientation_error(reference.X_WEd.rotation(),
+                                                         terms.X_WE.rotation())))
         e_v = reference.V_WEd[:m] - J.dot(v)
 
         B_inverse = np.linalg.inv(B)
@@ -318,6 +339,7 @@ class NullSpaceImpedanceLaw:
         e_nu = -nu
         # K_q e_q + D_q ė_q with e_q = q_d − q and ė_q = −q̇.
         posture = _times(K_q, reference.q_d - q) - _times(D_q, v)
+        avoidance = None if self.limits is None else avoidance_torque(q, self.limits)
         if avoidance is not None:
             posture = posture + avoidance
         impedance = mu_nu.dot(e_nu) + d["D_nu"] * e_nu + Z.T.dot(posture)
@@ -339,7 +361,14 @@ class NullSpaceImpedanceLaw:
             rate = -d["K_I"] * gamma + tau_ext_measured + cross_term
         else:
             rate = np.zeros(self.n)
-        return tau, rate, gamma, e_v, nu, sigma, damping_sq, Z, Lambda_nu
+        activity = np.zeros(len(LIMIT_NAMES))
+        if avoidance is not None:  # the torque it adds: B Z Λ_ν⁻¹ Zᵀ τ_jl
+            through = Z.T.dot(avoidance)
+            through = (through / Lambda_nu[0] if self.r == 1
+                       else np.linalg.solve(Lambda_nu, through))
+            activity[2] = np.max(np.abs(B.dot(Z.dot(through))))
+        return self._limited_step(tau, rate, gamma, e_t, e_v, nu, sigma, damping_sq, v,
+                                  tau_previous, terms.X_WE, activity)
 
     def _gamma(self, estimator_state: np.ndarray, B: np.ndarray, v: np.ndarray) -> np.ndarray:
         if self.estimator == "momentum":

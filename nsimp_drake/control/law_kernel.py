@@ -2,7 +2,9 @@
 
 `control.law` computes the null-space impedance law with numpy. On arrays of 7 entries each
 numpy call costs a microsecond or more of overhead, and a tick makes about a hundred of them;
-this kernel does the same arithmetic in one compiled call. It covers the common case: a
+this kernel does the same arithmetic in one compiled call, from the model's terms to the
+torque before the limits on the command, with the task error, the joint-limit avoidance
+and the test of whether a limit on the command acts. It covers the common case: a
 one-dimensional null space (r = n − m = 1), the undamped law (σ_min(J B^-1/2) at or above
 the damping threshold), a moving arm (q̇ ≠ 0) and diagonal gains. Everything else, and
 every step where the kernel declines (it returns `ok = False`), is the numpy law's.
@@ -26,7 +28,8 @@ _VECTOR, _MATRIX, _STACK = (types.Array(float64, dimensions, "A", readonly=True)
 # column-major, and the law passes slices) and be read-only (a context's values are):
 # one compilation covers every call.
 _SIGNATURE = (_MATRIX, _VECTOR, _VECTOR, _MATRIX, _VECTOR, _STACK, _STACK, float64,
-              *[_VECTOR] * 11, _MATRIX, _MATRIX, float64, int64, float64)
+              _VECTOR, _VECTOR, _VECTOR, _MATRIX, _VECTOR, _MATRIX, *[_VECTOR] * 7, _MATRIX,
+              _MATRIX, float64, int64, float64, _MATRIX, _VECTOR, _VECTOR)
 
 __all__ = ["ESTIMATOR_CODES", "r1_law_kernel"]
 
@@ -92,25 +95,52 @@ def _null_vector_and_inverse(J: np.ndarray, B: np.ndarray):
     return z, Bz / inertia, inertia, full_rank
 
 
+@njit(cache=True)
+def _orientation_error(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
+    """e_o = 2 ε of R_d R_eᵀ's unit quaternion (η, ε) with η ≥ 0 (`orientation.
+    orientation_error`), by the branch on the largest of the trace and the diagonal that
+    Drake's RotationMatrix::ToQuaternion takes."""
+    M = R_WEd @ R_WE.T
+    trace = M[0, 0] + M[1, 1] + M[2, 2]
+    if trace >= M[0, 0] and trace >= M[1, 1] and trace >= M[2, 2]:
+        w, x, y, z = 1.0 + trace, M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]
+    elif M[0, 0] >= M[1, 1] and M[0, 0] >= M[2, 2]:
+        w, x, y, z = (M[2, 1] - M[1, 2], 1.0 - (trace - 2.0 * M[0, 0]), M[0, 1] + M[1, 0],
+                      M[0, 2] + M[2, 0])
+    elif M[1, 1] >= M[2, 2]:
+        w, x, y, z = (M[0, 2] - M[2, 0], M[0, 1] + M[1, 0], 1.0 - (trace - 2.0 * M[1, 1]),
+                      M[1, 2] + M[2, 1])
+    else:
+        w, x, y, z = (M[1, 0] - M[0, 1], M[0, 2] + M[2, 0], M[1, 2] + M[2, 1],
+                      1.0 - (trace - 2.0 * M[2, 2]))
+    scale = (-2.0 if w < 0.0 else 2.0) / np.sqrt(w * w + x * x + y * y + z * z)
+    return np.array((x * scale, y * scale, z * scale))
+
+
 @njit(_SIGNATURE, cache=True)
-def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, e_t, v_d, a_d, q_d,
-                  estimator_state, tau_ext, posture_extra, K_q, D_q, task_gains, joint_gains,
-                  D_nu, estimator, threshold):
+def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, p_WEd, R_WEd, p_WE,
+                  R_WE, v_d, a_d, q_d, estimator_state, tau_ext, K_q, D_q, task_gains,
+                  joint_gains, D_nu, estimator, threshold, limit_table, avoidance, tau_previous):
     """One tick of `NullSpaceImpedanceLaw.evaluate` for r = 1 (module docstring).
 
     Arguments, in the law's units: the model terms at (q, v) (B, C q̇, g, J (m, n) and J̇ q̇
     linear first), B (2, n, n) and J (2, m, n) at the central difference's points
-    q ± h v/|v| and its factor |v|/(2h), the state q, v, the task error e_t and the desired
-    velocity and acceleration (linear first, m), q_d, the estimator state, τ_ext (zeros when
-    not read), the avoidance torque added to the posture torque (zeros for none), the
-    diagonals of K_q and D_q, [D_v; K_v] (2, m), [K_I; K_γ] (2, n) and D_ν, an
-    `ESTIMATOR_CODES` value, and the damping threshold (≤ 0: no σ is computed).
+    q ± h v/|v| and its factor |v|/(2h), the state q, v, the desired and the model's pose of
+    E (p [m], R), the desired velocity and acceleration (linear first, m), q_d, the estimator
+    state, τ_ext (zeros when not read), the diagonals of K_q and D_q, [D_v; K_v] (2, m),
+    [K_I; K_γ] (2, n) and D_ν, an `ESTIMATOR_CODES` value, the damping threshold (≤ 0: no σ
+    is computed), and for the limits (`control.limits`; ±inf where one is off): the rows
+    [margin_lower; margin_upper; position_lower; position_upper; onset_speed; effort;
+    torque_step] (7, n), [margin δ (< 0: no avoidance), stiffness k] and the last command
+    (NaN: none).
 
-    Returns (ok, τ, estimator rate, γ, e_v, ν, σ, z, Λ_ν): ok is False (and the rest
-    undefined) where the law is not this kernel's: σ below the threshold, or J without full
-    rank at one of the three points.
+    Returns (ok, τ before the limits, estimator rate, γ, e_t, e_v, ν, σ, the avoidance's
+    torque through the null space (max |B z Λ⁻¹ zᵀ τ_jl|, 0 where it does not act), and
+    whether a limit on the command may act, so that `limit_command` must run).
+    ok is False (and the rest undefined) where the law is not this kernel's: σ below the
+    threshold, or J without full rank at one of the three points.
     """
-    n = q.size
+    n, m = q.size, J.shape[0]
     D_v, K_v = task_gains[0], task_gains[1]
     K_I, K_gamma = joint_gains[0], joint_gains[1]
     B, J, v = np.ascontiguousarray(B), np.ascontiguousarray(J), np.ascontiguousarray(v)
@@ -123,16 +153,20 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, e_t, v_
         sigma = np.sqrt(max(np.linalg.eigvalsh(inverse_inertia)[0], 0.0))
     empty = np.empty(0)
     if not sigma >= threshold:
-        return False, empty, empty, empty, empty, 0.0, sigma, empty, 0.0
+        return False, empty, empty, empty, empty, empty, 0.0, sigma, 0.0, True
     z, z_sharp, inertia, full_rank = _null_vector_and_inverse(J, B)
     _, z_sharp_plus, _, plus_rank = _null_vector_and_inverse(J_points[0], B_plus)
     _, z_sharp_minus, _, minus_rank = _null_vector_and_inverse(J_points[1], B_minus)
     if not (full_rank and plus_rank and minus_rank):
-        return False, empty, empty, empty, empty, 0.0, sigma, empty, 0.0
+        return False, empty, empty, empty, empty, empty, 0.0, sigma, 0.0, True
     z_sharp_dot = (z_sharp_plus - z_sharp_minus) * factor
     B_dot = (B_plus - B_minus) * factor
     nu = z_sharp @ v
 
+    e_t = np.empty(m)
+    e_t[:3] = p_WEd - p_WE
+    if m == 6:
+        e_t[3:] = _orientation_error(np.ascontiguousarray(R_WEd), np.ascontiguousarray(R_WE))
     if estimator == 0:
         gamma = estimator_state + K_I * (B @ v)
     elif estimator == 3:
@@ -146,7 +180,14 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, e_t, v_
     # μ_ν = zᵀ C z − Λ_ν ż# z with zᵀ C z = ½ zᵀ Ḃ z (nullspace.nullspace_coriolis).
     mu_nu = 0.5 * (z @ (B_dot @ z)) - inertia * (z_sharp_dot @ z)
     e_nu = -nu
-    posture = K_q * (q_d - q) - D_q * v + posture_extra
+    posture = K_q * (q_d - q) - D_q * v
+    margin, stiffness = avoidance[0], avoidance[1]
+    through = 0.0  # the avoidance's share of the null-space torque (limits.avoidance_torque)
+    if margin >= 0.0 and (np.any(q < limit_table[0]) or np.any(q > limit_table[1])):
+        tau_jl = stiffness * (np.maximum(0.0, margin - (q - limit_table[2]))
+                              - np.maximum(0.0, margin - (limit_table[3] - q)))
+        posture = posture + tau_jl
+        through = np.max(np.abs(B @ (z * ((z @ tau_jl) / inertia))))
     impedance = mu_nu * e_nu + D_nu * e_nu + z @ posture
     u_nu = impedance / inertia
 
@@ -161,4 +202,7 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, e_t, v_
         rate = -K_I * gamma + tau_ext + cross_term
     else:
         rate = np.zeros(n)
-    return True, tau, rate, gamma, e_v, nu, sigma, z, inertia
+    # The tests of limits.limit_command, each with its own comparison (NaN compares false).
+    may_limit = (np.any(np.abs(v) > limit_table[4]) or np.any(np.abs(tau) > limit_table[5])
+                 or np.any(np.abs(tau - tau_previous) > limit_table[6]))
+    return True, tau, rate, gamma, e_t, e_v, nu, sigma, through, may_limit
