@@ -122,10 +122,10 @@ class ArmDynamics:
             X_WE=self.frame_E.CalcPoseInWorld(context),
         )
 
-    def mass_matrices_and_jacobians(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def mass_matrices_and_jacobians(self, points) -> tuple[np.ndarray, np.ndarray]:
         """B [kg m²] (k, n, n) and J, linear rows first, (k, 6, n) at each row of `points`.
 
-        `points` (k, n) [rad]; one context update per point.
+        `points` (k, n) [rad], or a sequence of k configurations; one context update per point.
         """
         B = np.empty((len(points), self.n, self.n))
         J_angular_first = np.empty((len(points), 6, self.n))

@@ -63,5 +63,5 @@ class ArmModel(Protocol):
     def coriolis_times(self, q: np.ndarray, v: np.ndarray, w: np.ndarray) -> np.ndarray:
         """C(q, v) w [N m] for w of shape (n,) or (n, k)."""
 
-    def mass_matrices_and_jacobians(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """B(q) (k, n, n) and J(q) (k, 6, n) at each row q of `points` (k, n)."""
+    def mass_matrices_and_jacobians(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """B(q) (k, n, n) and J(q) (k, 6, n) at each q of `points` ((k, n), or k configurations)."""

@@ -221,8 +221,9 @@ def extended_jacobian_inverse(J_sharp: np.ndarray, Z: np.ndarray) -> np.ndarray:
 
 
 def central_difference_points(q: np.ndarray, v: np.ndarray, step: float = 1e-5
-                              ) -> tuple[np.ndarray, float] | None:
-    """The points q ± step v/|v| (2, n) [rad] and the factor |v|/(2 step) of a rate along v.
+                              ) -> tuple[tuple[np.ndarray, np.ndarray], float] | None:
+    """The points (q + step v/|v|, q − step v/|v|) [rad] and the factor |v|/(2 step) of a rate
+    along v.
 
     d/dt f(q + t v) at t = 0 is (f(points[0]) − f(points[1])) · factor, with a truncation
     error O(step²) relative, whatever the speed. None when v = 0 (the derivative is 0).
@@ -231,7 +232,7 @@ def central_difference_points(q: np.ndarray, v: np.ndarray, step: float = 1e-5
     if speed == 0.0:
         return None
     offset = step * (v / speed)
-    return np.array((q + offset, q - offset)), speed / (2.0 * step)
+    return (q + offset, q - offset), speed / (2.0 * step)
 
 
 def derivative_along(

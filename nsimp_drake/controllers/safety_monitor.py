@@ -3,6 +3,8 @@ bound (`control.safety`), and remembers why."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
@@ -56,6 +58,7 @@ class SafetyMonitor(LeafSystem):
                                                      AbstractValue.Make(RigidTransform()))
         self._tau_ext_port = self.DeclareVectorInputPort("tau_external", self.n)
         self._record = self.DeclareDiscreteState(_RECORD_SIZE)
+        self._zeros = np.zeros(self.n)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._Check)
         self.DeclareVectorOutputPort(
             "tripped", 1, lambda context, out: out.SetAtIndex(
@@ -71,9 +74,9 @@ class SafetyMonitor(LeafSystem):
         tau_ext = (self._tau_ext_port.Eval(context) if self._tau_ext_port.HasValue(context)
                    else None)
         error = np.inf
-        if np.all(np.isfinite(q)):
-            error = float(np.linalg.norm(self._X_port.Eval(context).translation()
-                                         - self._dynamics.pose(q).translation()))
+        if q.dot(self._zeros) == 0.0:  # every entry finite (NaN or ±inf give NaN)
+            offset = self._X_port.Eval(context).translation() - self._dynamics.pose(q).translation()
+            error = math.sqrt(offset.dot(offset))  # = np.linalg.norm, with less overhead
         trip = first_trip(q, v, tau, tau_ext, error, self._bounds)
         if trip is None:
             return EventStatus.DidNothing()

@@ -159,6 +159,9 @@ class _Segment:
     R_start: RotationMatrix
     axis_W: np.ndarray  # (3,) unit axis of R_end R_start^T, in W
     angle: float  # [rad], in [0, pi]
+    # [θ k; Δp] (6,), Drake-ordered: the spatial velocity per unit rate of the time scaling
+    # s, so that V = ṡ rate_W and A = s̈ rate_W.
+    rate_W: np.ndarray
 
 
 class WaypointPoseTrajectory:
@@ -227,6 +230,7 @@ class WaypointPoseTrajectory:
                     R_start=R_a,
                     axis_W=axis,
                     angle=angle,
+                    rate_W=np.concatenate((angle * axis, X_b.translation() - X_a.translation())),
                 )
             )
         self._segments = segments
@@ -327,39 +331,22 @@ class WaypointPoseTrajectory:
         t = float(t)
         if not math.isfinite(t):
             raise ValueError(f"t must be finite, got {t}")
-        zeros = np.zeros(6)
-        if t <= self._t_start:
-            X = self._waypoint_poses[0]
-            return PoseSample(X.translation().copy(), X.rotation(), zeros, zeros.copy())
-        if t >= self._t_end:
-            X = self._waypoint_poses[self._num_segments_total % len(self._segments)]
-            return PoseSample(X.translation().copy(), X.rotation(), zeros, zeros.copy())
+        if t <= self._t_start or t >= self._t_end:
+            # The start pose, which is also the final one, at rest.
+            X = self._waypoint_poses[0 if t <= self._t_start else
+                                     self._num_segments_total % len(self._segments)]
+            return PoseSample(X.translation().copy(), X.rotation(), np.zeros(6), np.zeros(6))
 
         u = (t - self._t_start) / self._T
-        j = min(int(math.floor(u)), self._num_segments_total - 1)
-        tau = u - j
+        j = min(int(u), self._num_segments_total - 1)  # u > 0: int is floor
         seg = self._segments[j % len(self._segments)]
-        s, ds_dtau, d2s_dtau2 = quintic_time_scaling(tau)
-        s_dot = ds_dtau / self._T
-        s_ddot = d2s_dtau2 / (self._T * self._T)
-
-        p = seg.p_start + s * seg.dp
-        v = s_dot * seg.dp
-        a = s_ddot * seg.dp
+        s, ds_dtau, d2s_dtau2 = quintic_time_scaling(u - j)
+        R = seg.R_start
         if seg.angle > 0.0:
-            R = RotationMatrix(AngleAxis(s * seg.angle, seg.axis_W)) @ seg.R_start
-            w = (s_dot * seg.angle) * seg.axis_W
-            alpha = (s_ddot * seg.angle) * seg.axis_W
-        else:
-            R = seg.R_start
-            w = np.zeros(3)
-            alpha = np.zeros(3)
-        return PoseSample(
-            p_WE=p,
-            R_WE=R,
-            V_WE=np.concatenate([w, v]),
-            A_WE=np.concatenate([alpha, a]),
-        )
+            R = RotationMatrix(AngleAxis(s * seg.angle, seg.axis_W)) @ R
+        return PoseSample(p_WE=seg.p_start + s * seg.dp, R_WE=R,
+                          V_WE=(ds_dtau / self._T) * seg.rate_W,
+                          A_WE=(d2s_dtau2 / (self._T * self._T)) * seg.rate_W)
 
     def sample_many(self, times) -> PoseSamples:
         """`sample` at each of `times` [s] (k,), vectorized: the same values to rounding."""
