@@ -10,8 +10,8 @@ order of floating-point operations, so every output must agree to 1e-9 relative:
     at many of them), q̇ up to the velocity limits, random references, gains, estimator
     states and previous commands, the four estimators, with and without the limits.
 
-Where the kernel declines (σ below the damping threshold, q̇ = 0, matrix gains), the
-law takes the numpy path, so there the two are identical.
+Where the kernel declines (σ below the damping threshold, matrix gains), the law takes the
+numpy path, so there the two are identical.
 
 `test_law_equivalence.py` pins the compiled law to the frozen reference law as well.
 """
@@ -75,11 +75,11 @@ def test_the_run_uses_the_kernel(closed_loop):
     kernel = law._kernel
     law._kernel = lambda *args: calls.append(1) or kernel(*args)
     try:
-        for x in inputs[1:200]:
+        for x in inputs[:200]:
             x.evaluate(law)
     finally:
         law._kernel = kernel
-    assert len(calls) == 199  # every moving tick, none declined
+    assert np.all(inputs[0].v == 0.0) and len(calls) == 200  # at rest too, none declined
 
 
 @pytest.mark.parametrize("estimator", ESTIMATORS)
@@ -137,7 +137,8 @@ def test_kernel_equals_numpy_at_random_states():
 
 
 def test_where_the_kernel_declines_the_numpy_law_runs():
-    """A state below the damping threshold, and the arm at rest: the same numbers exactly."""
+    """Below the damping threshold the numpy law runs: the same numbers exactly, moving or at
+    rest; at rest elsewhere the kernel runs (Ż# = Ḃ = 0), to the tolerance."""
     rng = np.random.default_rng(5)
     law = NullSpaceImpedanceLaw(fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, "momentum",
                                 singularity=SingularityDamping(), limits=LIMITS)
@@ -145,13 +146,15 @@ def test_where_the_kernel_declines_the_numpy_law_runs():
     q_stretched = np.array([0.1, 0.3, 0.2, 0.05, 0.1, 0.4, 0.0])  # elbow nearly straight
     J = fixture.DYNAMICS.jacobian(q_stretched)[:6]
     assert task_conditioning(J, np.linalg.inv(fixture.DYNAMICS.mass_matrix(q_stretched))) < 0.1
-    for q, v in ((q_stretched, rng.normal(0.0, 0.3, 7)), (q_stretched, np.zeros(7)),
-                 (rng.uniform(0.5 * fixture.LOWER, 0.5 * fixture.UPPER), np.zeros(7))):
-        reference, _ = fixture.random_reference(rng, q, "momentum")
-        x = LawInput(0.0, q, v, reference, rng.normal(0.0, 5.0, 7), None, None, None)
+    for v in (rng.normal(0.0, 0.3, 7), np.zeros(7)):
+        reference, _ = fixture.random_reference(rng, q_stretched, "momentum")
+        x = LawInput(0.0, q_stretched, v, reference, rng.normal(0.0, 5.0, 7), None, None, None)
         fast, slow = x.evaluate(law), x.evaluate(twin)
         for field in COMPARED:
             np.testing.assert_array_equal(getattr(fast, field), getattr(slow, field))
+    for _ in range(20):
+        x = dataclasses.replace(random_input(rng, "momentum"), v=np.zeros(7))
+        assert relative_difference(x.evaluate(law), x.evaluate(twin)) <= TOLERANCE
 
 
 def test_a_wrong_kernel_is_caught():

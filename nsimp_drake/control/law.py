@@ -286,14 +286,16 @@ class NullSpaceImpedanceLaw:
 
     def _compiled_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
                        tau_previous, terms) -> ControlStep | None:
-        """The step from `law_kernel.r1_law_kernel`, or None where the kernel declines
-        (q̇ = 0, or a step the numpy law must take: damped, or J without full rank)."""
-        difference = central_difference_points(q, v, self.derivative_step)
-        if difference is None:
-            return None
-        points, factor = difference
+        """The step from `law_kernel.r1_law_kernel`, or None where the kernel declines (a step
+        the numpy law must take: damped, or J without full rank)."""
         m = self.m
-        B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
+        difference = central_difference_points(q, v, self.derivative_step)
+        if difference is None:  # at rest the rates Ż# and Ḃ are 0: both points are q
+            B_points, J_points = np.array((terms.B, terms.B)), np.array((terms.J, terms.J))
+            factor = 0.0
+        else:
+            points, factor = difference
+            B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
         X_WEd, X_WE = reference.X_WEd, terms.X_WE
         ok, tau, rate, gamma, e_t, e_v, nu, sigma, through, may_limit = self._kernel(
             terms.B, terms.Cv, terms.g, terms.J[:m], terms.Jdot_v[:m], B_points, J_points[:, :m],

@@ -6,8 +6,10 @@ this kernel does the same arithmetic in one compiled call, from the model's term
 torque before the limits on the command, with the task error, the joint-limit avoidance
 and the test of whether a limit on the command acts. It covers the common case: a
 one-dimensional null space (r = n − m = 1), the undamped law (σ_min(J B^-1/2) at or above
-the damping threshold), a moving arm (q̇ ≠ 0) and diagonal gains. Everything else, and
-every step where the kernel declines (it returns `ok = False`), is the numpy law's.
+the damping threshold) and diagonal gains; at rest (q̇ = 0) the law passes q as both points
+of the central difference with a factor 0, so that Ż# = Ḃ = 0 as in the numpy law.
+Everything else, and every step where the kernel declines (it returns `ok = False`), is the
+numpy law's.
 
 The formulas are those of `control.law` and `control.nullspace`, term by term, in the
 same order; only the floating-point rounding differs (tests/test_law_kernel.py pins the two
