@@ -106,12 +106,12 @@ class NullSpaceTerms:
     B_dot: np.ndarray  # Ḃ, the derivative of B along q̇ [kg m²/s], (n, n)
 
 
-def _kernel_limits(limits: ControllerLimits | None, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """`limits` as `law_kernel.r1_law_kernel` reads them: the (7, n) table, ±inf where a limit
-    is off, and [δ, k] of the avoidance (δ = −1: off)."""
+def _kernel_limits(limits: ControllerLimits | None, n: int) -> tuple[np.ndarray, float, float]:
+    """`limits` as `law_kernel.kernel_constants` takes them: the (7, n) rows, ±inf where a
+    limit is off, and δ, k of the avoidance (δ = −1: off)."""
     inf = np.full(n, np.inf)
     if limits is None:
-        return np.array((-inf, inf, -inf, inf, inf, inf, inf)), np.array((-1.0, 0.0))
+        return np.array((-inf, inf, -inf, inf, inf, inf, inf)), -1.0, 0.0
     avoiding = limits.margin is not None
     table = np.array((limits.margin_lower if avoiding else -inf,
                       limits.margin_upper if avoiding else inf,
@@ -119,7 +119,7 @@ def _kernel_limits(limits: ControllerLimits | None, n: int) -> tuple[np.ndarray,
                       inf if limits.velocity_onset is None else limits.onset_speed,
                       inf if limits.effort is None else limits.effort,
                       inf if limits.torque_step is None else limits.torque_step), float)
-    return table, np.array((limits.margin if avoiding else -1.0, limits.stiffness), float)
+    return table, limits.margin if avoiding else -1.0, float(limits.stiffness)
 
 
 def _times(gain: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -180,16 +180,16 @@ class NullSpaceImpedanceLaw:
         self._kernel = None
         if compiled and self.r == 1:
             # Imported here: numba loads in a second, and only a law that runs needs it.
-            from nsimp_drake.control.law_kernel import ESTIMATOR_CODES, r1_law_kernel
+            from nsimp_drake.control.law_kernel import kernel_constants, r1_law_kernel
             self._kernel = r1_law_kernel
-            self._estimator_code = ESTIMATOR_CODES[estimator]
             d = self._diagonal
-            self._task_gains = np.array((d["D_v"], d["K_v"]))
-            self._joint_gains = np.array((d["K_I"], d["K_gamma"]))
-            self._threshold = (0.0 if singularity is None else float(singularity.threshold))
+            limit_rows, margin, stiffness = _kernel_limits(limits, self.n)
+            self._kernel_constants = kernel_constants(
+                self.n, self.m, d["D_v"], d["K_v"], d["K_I"], d["K_gamma"], d["D_nu"][0],
+                estimator, 0.0 if singularity is None else float(singularity.threshold),
+                limit_rows, margin, stiffness)
             self._zeros = np.zeros(self.n)
             self._no_previous = np.full(self.n, np.nan)
-            self._limit_table, self._avoidance = _kernel_limits(limits, self.n)
 
     def conditioning(self, J: np.ndarray, B_inverse: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(σ, λ²) at J (..., m, n) and B⁻¹ (..., n, n): σ_min(J B^-1/2) and the damping there.
@@ -296,22 +296,21 @@ class NullSpaceImpedanceLaw:
         else:
             points, factor = difference
             B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
-        X_WEd, X_WE = reference.X_WEd, terms.X_WE
         ok, tau, rate, gamma, e_t, e_v, nu, sigma, through, may_limit = self._kernel(
             terms.B, terms.Cv, terms.g, terms.J[:m], terms.Jdot_v[:m], B_points, J_points[:, :m],
-            factor, q, v, X_WEd.translation(), X_WEd.rotation().matrix(), X_WE.translation(),
-            X_WE.rotation().matrix(), reference.V_WEd[:m], reference.A_WEd[:m], reference.q_d,
+            factor, q, v, reference.X_WEd.GetAsMatrix34(), terms.X_WE.GetAsMatrix34(),
+            reference.V_WEd[:m], reference.A_WEd[:m], reference.q_d,
             np.asarray(estimator_state, float),
             self._zeros if tau_ext_measured is None else np.asarray(tau_ext_measured, float),
-            K_q, D_q, self._task_gains, self._joint_gains, self._diagonal["D_nu"][0],
-            self._estimator_code, self._threshold, self._limit_table, self._avoidance,
-            self._no_previous if tau_previous is None else np.asarray(tau_previous, float))
+            K_q, D_q,
+            self._no_previous if tau_previous is None else np.asarray(tau_previous, float),
+            self._kernel_constants)
         if not ok:
             return None
         activity = np.zeros(len(LIMIT_NAMES))
         activity[2] = through
         return self._limited_step(tau, rate, gamma, e_t, e_v, np.array([nu]), float(sigma), 0.0,
-                                  v, tau_previous, X_WE, activity, may_limit)
+                                  v, tau_previous, terms.X_WE, activity, may_limit)
 
     def _numpy_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
                     tau_previous, terms) -> ControlStep:

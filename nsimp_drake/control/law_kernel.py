@@ -22,7 +22,7 @@ machine code beside this file (or in NUMBA_CACHE_DIR) for later processes.
 from __future__ import annotations
 
 import numpy as np
-from numba import float64, int64, njit, types
+from numba import float64, njit, types
 
 _VECTOR, _MATRIX, _STACK = (types.Array(float64, dimensions, "A", readonly=True)
                             for dimensions in (1, 2, 3))
@@ -30,10 +30,9 @@ _VECTOR, _MATRIX, _STACK = (types.Array(float64, dimensions, "A", readonly=True)
 # column-major, and the law passes slices) and be read-only (a context's values are):
 # one compilation covers every call.
 _SIGNATURE = (_MATRIX, _VECTOR, _VECTOR, _MATRIX, _VECTOR, _STACK, _STACK, float64,
-              _VECTOR, _VECTOR, _VECTOR, _MATRIX, _VECTOR, _MATRIX, *[_VECTOR] * 7, _MATRIX,
-              _MATRIX, float64, int64, float64, _MATRIX, _VECTOR, _VECTOR)
+              _VECTOR, _VECTOR, _MATRIX, _MATRIX, *[_VECTOR] * 8, _MATRIX)
 
-__all__ = ["ESTIMATOR_CODES", "r1_law_kernel"]
+__all__ = ["ESTIMATOR_CODES", "kernel_constants", "r1_law_kernel"]
 
 ESTIMATOR_CODES = {"momentum": 0, "measured": 1, "literal": 2, "off": 3}
 """The kernel's integer for each estimator of `control.law.ESTIMATORS`."""
@@ -68,7 +67,8 @@ def _determinant(A: np.ndarray) -> float:
 @njit(cache=True)
 def _unit_cross_product(J: np.ndarray) -> tuple[np.ndarray, bool]:
     """z/|z| for the generalized cross product z of J (n−1, n) (`nullspace.
-    generalized_cross_product`), and False where J has lost rank (|z| ≤ 1e-12 Hadamard's bound)."""
+    generalized_cross_product`), and False where J has lost rank (|z| ≤ 1e-12 of Hadamard's
+    bound)."""
     m, n = J.shape
     z = np.empty(n)
     minor = np.empty((m, m))
@@ -119,22 +119,32 @@ def _orientation_error(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
     return np.array((x * scale, y * scale, z * scale))
 
 
+def kernel_constants(n: int, m: int, D_v, K_v, K_I, K_gamma, D_nu: float, estimator: str,
+                     threshold: float, limit_rows, margin: float, stiffness: float) -> np.ndarray:
+    """The law's constants as the kernel reads them, one (12, max(n, 5)) array, zero-padded:
+    the gain diagonals D_v, K_v (m), K_I, K_γ (n); the limits' rows [margin_lower;
+    margin_upper; position_lower; position_upper; onset_speed; effort; torque_step] (7, n),
+    ±inf where one is off; and [D_ν, the `ESTIMATOR_CODES` value, the damping threshold
+    (≤ 0: no σ), the avoidance's margin δ (< 0: none) and stiffness k]."""
+    constants = np.zeros((12, max(n, 5)))
+    constants[0, :m], constants[1, :m] = D_v, K_v
+    constants[2, :n], constants[3, :n] = K_I, K_gamma
+    constants[4:11, :n] = limit_rows
+    constants[11, :5] = (D_nu, ESTIMATOR_CODES[estimator], threshold, margin, stiffness)
+    return constants
+
+
 @njit(_SIGNATURE, cache=True)
-def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, p_WEd, R_WEd, p_WE,
-                  R_WE, v_d, a_d, q_d, estimator_state, tau_ext, K_q, D_q, task_gains,
-                  joint_gains, D_nu, estimator, threshold, limit_table, avoidance, tau_previous):
+def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, v_d, a_d,
+                  q_d, estimator_state, tau_ext, K_q, D_q, tau_previous, constants):
     """One tick of `NullSpaceImpedanceLaw.evaluate` for r = 1 (module docstring).
 
     Arguments, in the law's units: the model terms at (q, v) (B, C q̇, g, J (m, n) and J̇ q̇
     linear first), B (2, n, n) and J (2, m, n) at the central difference's points
     q ± h v/|v| and its factor |v|/(2h), the state q, v, the desired and the model's pose of
-    E (p [m], R), the desired velocity and acceleration (linear first, m), q_d, the estimator
-    state, τ_ext (zeros when not read), the diagonals of K_q and D_q, [D_v; K_v] (2, m),
-    [K_I; K_γ] (2, n) and D_ν, an `ESTIMATOR_CODES` value, the damping threshold (≤ 0: no σ
-    is computed), and for the limits (`control.limits`; ±inf where one is off): the rows
-    [margin_lower; margin_upper; position_lower; position_upper; onset_speed; effort;
-    torque_step] (7, n), [margin δ (< 0: no avoidance), stiffness k] and the last command
-    (NaN: none).
+    E as [R | p] (3, 4) [m], the desired velocity and acceleration (linear first, m), q_d,
+    the estimator state, τ_ext (zeros when not read), the diagonals of K_q and D_q, the last
+    command (NaN: none), and the law's constants (`kernel_constants`).
 
     Returns (ok, τ before the limits, estimator rate, γ, e_t, e_v, ν, σ, the avoidance's
     torque through the null space (max |B z Λ⁻¹ zᵀ τ_jl|, 0 where it does not act), and
@@ -143,8 +153,10 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, p_WEd, 
     threshold, or J without full rank at one of the three points.
     """
     n, m = q.size, J.shape[0]
-    D_v, K_v = task_gains[0], task_gains[1]
-    K_I, K_gamma = joint_gains[0], joint_gains[1]
+    D_v, K_v, K_I, K_gamma = constants[0, :m], constants[1, :m], constants[2, :n], constants[3, :n]
+    limit_table = constants[4:11, :n]
+    D_nu, estimator, threshold = constants[11, 0], int(constants[11, 1]), constants[11, 2]
+    margin, stiffness = constants[11, 3], constants[11, 4]
     B, J, v = np.ascontiguousarray(B), np.ascontiguousarray(J), np.ascontiguousarray(v)
     B_plus, B_minus = np.ascontiguousarray(B_points[0]), np.ascontiguousarray(B_points[1])
     B_inverse = np.linalg.inv(B)
@@ -166,9 +178,10 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, p_WEd, 
     nu = z_sharp @ v
 
     e_t = np.empty(m)
-    e_t[:3] = p_WEd - p_WE
+    e_t[:3] = X_WEd[:, 3] - X_WE[:, 3]
     if m == 6:
-        e_t[3:] = _orientation_error(np.ascontiguousarray(R_WEd), np.ascontiguousarray(R_WE))
+        e_t[3:] = _orientation_error(np.ascontiguousarray(X_WEd[:, :3]),
+                                     np.ascontiguousarray(X_WE[:, :3]))
     if estimator == 0:
         gamma = estimator_state + K_I * (B @ v)
     elif estimator == 3:
@@ -183,7 +196,6 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, p_WEd, 
     mu_nu = 0.5 * (z @ (B_dot @ z)) - inertia * (z_sharp_dot @ z)
     e_nu = -nu
     posture = K_q * (q_d - q) - D_q * v
-    margin, stiffness = avoidance[0], avoidance[1]
     through = 0.0  # the avoidance's share of the null-space torque (limits.avoidance_torque)
     if margin >= 0.0 and (np.any(q < limit_table[0]) or np.any(q > limit_table[1])):
         tau_jl = stiffness * (np.maximum(0.0, margin - (q - limit_table[2]))

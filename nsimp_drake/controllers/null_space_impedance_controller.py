@@ -104,7 +104,8 @@ class NullSpaceImpedanceController(ControlStepSystem):
             q, v, reference, context.get_discrete_state(self._estimator_state).value(), tau_ext,
             K_q=context.get_numeric_parameter(self._K_q_index).value(),
             D_q=context.get_numeric_parameter(self._D_q_index).value(),
-            tau_previous=tau_previous if np.all(np.isfinite(tau_previous)) else None,
+            # NaN until the first update (x · 0 is 0 only when every entry is finite).
+            tau_previous=tau_previous if tau_previous.dot(self._zeros[: self.n]) == 0.0 else None,
         )
 
     def set_nullspace_gains(self, context, K_q: np.ndarray, D_q: np.ndarray) -> None:
