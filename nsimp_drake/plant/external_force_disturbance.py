@@ -71,7 +71,11 @@ class ExternalForceDisturbance(LeafSystem):
         self._dynamics = plant_dynamics
         self._basis = basis
         self._disturbances = list(disturbances)
+        # When each acts [s, s): outside all of them every output is zero, without a look at
+        # each disturbance (the common case, at every step).
+        self._windows = [(d.start_s, d.start_s + d.duration_s) for d in self._disturbances]
         n = plant_dynamics.n
+        self._zeros = np.zeros(n)
         check_disturbances(plant_dynamics, self._disturbances, basis.r)
         self._state_port = self.DeclareVectorInputPort("state", 2 * n)
         self.DeclareAbstractOutputPort(
@@ -86,6 +90,10 @@ class ExternalForceDisturbance(LeafSystem):
         """The disturbances, in scenario order."""
         return list(self._disturbances)
 
+    def _any_active(self, context) -> bool:
+        t = context.get_time()
+        return any(start <= t < end for start, end in self._windows)
+
     def _active(self, context, kind) -> list:
         t = context.get_time()
         return [d for d in self._disturbances if isinstance(d, kind) and is_active(d, t)]
@@ -94,6 +102,9 @@ class ExternalForceDisturbance(LeafSystem):
         return self._state_port.Eval(context)[: self._dynamics.n]
 
     def _CalcSpatialForces(self, context, output: AbstractValue) -> None:
+        if not self._any_active(context):
+            output.set_value([])
+            return
         forces = []
         plant = self._dynamics.plant
         for pulse in self._active(context, ForcePulse):
@@ -119,9 +130,13 @@ class ExternalForceDisturbance(LeafSystem):
         return tau
 
     def _CalcGeneralizedForce(self, context, output: BasicVector) -> None:
-        output.SetFromVector(self._generalized_force(context))
+        output.SetFromVector(self._generalized_force(context) if self._any_active(context)
+                             else self._zeros)
 
     def _CalcTauExt(self, context, output: BasicVector) -> None:
+        if not self._any_active(context):
+            output.SetFromVector(self._zeros)
+            return
         tau_ext = -self._generalized_force(context)
         pulses = self._active(context, ForcePulse)
         if pulses:
