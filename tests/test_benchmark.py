@@ -65,13 +65,15 @@ def test_bench_command_writes_json_table_and_plot(tmp_path, capsys):
     out = tmp_path / "bench"
     assert main(["bench", "diagrams/seed_benchmark.yaml", "--out", str(out), "--set",
                  "{duration_s: 0.3, metrics_start_s: 0.1, disturbances: []}", "--every", "20",
-                 "--rounds", "1"]) == 0
+                 "--rounds", "1", "--realtime-runs", "3"]) == 0
     assert "| law |" in capsys.readouterr().out
     result = json.loads((out / "benchmark.json").read_text())
     assert result["states"] == 16
     for key in ("law_tick_us", "leaf_tick_us", "drake_inverse_dynamics_tick_us"):
         assert set(result[key]) == {"median", "p90", "p99"}
     assert set(result["realtime_factor"]) == {"ours", "joint_inverse_dynamics"}
+    for name, runs in result["realtime_factor_runs"].items():  # three runs each, the median
+        assert len(runs) == 3 and result["realtime_factor"][name] == sorted(runs)[1]
     assert [row["n"] for row in result["scaling"]] == [7, 10, 14, 20]
     assert {"ratio_law_to_drake", "ratio_leaf_to_drake", "scaling_exponent"} <= set(result)
     assert (out / "benchmark.png").stat().st_size > 0 and (out / "benchmark.md").is_file()
@@ -93,3 +95,15 @@ def test_bench_refuses_a_bad_out_before_it_starts(tmp_path, capsys, monkeypatch)
         assert main(["bench", "--out", str(out)]) == 2
         lines = capsys.readouterr().err.strip().splitlines()
         assert len(lines) == 1 and "--out must be" in lines[0] and reason in lines[0], lines
+
+
+@pytest.mark.parametrize("option", ["--realtime-runs", "--rounds", "--every"])
+def test_bench_refuses_a_count_below_one(tmp_path, capsys, option):
+    """A count of 0 is one line naming the option, and exit 2, before any timing or output."""
+    from nsimp_drake.cli.main import main
+
+    out = tmp_path / "bench"
+    assert main(["bench", "--out", str(out), option, "0"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"{option} must be an integer >= 1, got 0" in lines[0], lines
+    assert not out.exists()

@@ -2,7 +2,7 @@
 
 A benchmark to run by hand, not a test: it prints figures and never asserts them. All of
 it runs in this one process (see `nsimp_drake.experiments.benchmark_report`); it takes
-about a minute on 2 cores (`--quick`: about 20 s).
+about two minutes on 2 cores (`--quick`: about 20 s).
 """
 
 from __future__ import annotations
@@ -36,6 +36,9 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
                         help="7 s runs (through the collision at 6 s), every 5th tick, fewer chain states")
     parser.add_argument("--every", type=int, default=None, help="keep every k-th tick (default 10)")
     parser.add_argument("--rounds", type=int, default=3, help="passes over the states per kind")
+    parser.add_argument("--realtime-runs", type=int, default=None,
+                        help="pairs of realtime runs, whose medians it reports "
+                             "(default 3; 1 with --quick)")
     parser.add_argument("--clock", choices=sorted(CLOCKS), default="wall",
                         help="the clock of the top-level figures (the other is also reported)")
 
@@ -48,7 +51,7 @@ def run_bench_from_args(args: argparse.Namespace) -> int:
     """
     folder = OutputFolder(args.out, args.overwrite)
     result = run_benchmark(args.scenario, args.overrides, args.quick, args.every, args.rounds,
-                           args.clock)
+                           args.clock, realtime_runs=args.realtime_runs)
     table = format_benchmark_table(result)
     with folder.staging() as stage:
         write_benchmark_json(result, stage)

@@ -9,7 +9,9 @@
    the diagram, including the baseline's joint reference, and collecting the log are
    outside); and the simulated time over this process's CPU time between the first and
    the last step (a monitor reads the clock at each step), which leaves out the time
-   other processes hold a core;
+   other processes hold a core. The pair runs `realtime_runs` times, ours then the
+   baseline in turn, and the figures are the medians (every run is kept too), since a
+   shared machine's speed drifts from one run to the next;
 2. the controller's inputs along a run of the scenario (`record_law_inputs`), then every
    kind of tick on those states (`tick_benchmark`), with the wall clock and with the CPU
    clock (the primary clock's figures at the top level, the other's under `<clock>_clock`);
@@ -25,6 +27,7 @@ import importlib.metadata
 import json
 import os
 import platform
+import statistics
 import time
 from pathlib import Path
 
@@ -34,6 +37,7 @@ from nsimp_drake.experiments.benchmark_recording import record_law_inputs
 from nsimp_drake.experiments.benchmark_scaling import SCALING_JOINTS, scaling_benchmark
 from nsimp_drake.experiments.scenario import Scenario, load_scenario
 from nsimp_drake.experiments.simulation import simulate
+from nsimp_drake.validation import check_integer
 
 __all__ = ["format_benchmark_table", "realtime_factors", "run_benchmark", "write_benchmark_json"]
 
@@ -52,34 +56,44 @@ class _CpuClock:
             self.first = self.last
 
 
-def realtime_factors(scenario: Scenario) -> dict:
-    """`realtime_factor` and `realtime_factor_cpu`, each {ours, joint_inverse_dynamics}."""
-    wall, cpu = {}, {}
-    for name, controller in (("ours", scenario.controller),
-                             ("joint_inverse_dynamics", JointInverseDynamicsConfig())):
-        run = dataclasses.replace(scenario, controller=controller)
-        clock = _CpuClock()
-        log, _ = simulate(run, monitors=[clock])
-        if not log.status.completed:
-            raise RuntimeError(f"the {name} run of {scenario.name} {log.status.state}: "
-                               f"{log.status.reason}")
-        steps = len(log.t) - 1  # the clock saw the steps between the first sample and the last
-        wall[name] = run.duration_s / log.wall_time_s
-        cpu[name] = steps * run.controller.period_s / (clock.last - clock.first)
-    return {"realtime_factor": wall, "realtime_factor_cpu": cpu,
-            "realtime_factor_ratio": wall["joint_inverse_dynamics"] / wall["ours"],
-            "realtime_duration_s": scenario.duration_s}
+def realtime_factors(scenario: Scenario, runs: int = 1) -> dict:
+    """`realtime_factor` and `realtime_factor_cpu`, each {ours, joint_inverse_dynamics}: the
+    medians of `runs` pairs of runs; `realtime_factor_runs` keeps each run's wall-clock one."""
+    names = ("ours", "joint_inverse_dynamics")
+    wall, cpu = ({name: [] for name in names} for _ in range(2))
+    for _ in range(runs):
+        for name, controller in zip(names, (scenario.controller, JointInverseDynamicsConfig())):
+            run = dataclasses.replace(scenario, controller=controller)
+            clock = _CpuClock()
+            log, _ = simulate(run, monitors=[clock])
+            if not log.status.completed:
+                raise RuntimeError(f"the {name} run of {scenario.name} {log.status.state}: "
+                                   f"{log.status.reason}")
+            steps = len(log.t) - 1  # the clock saw the steps between the first sample and the last
+            wall[name].append(run.duration_s / log.wall_time_s)
+            cpu[name].append(steps * run.controller.period_s / (clock.last - clock.first))
+    median_wall = {name: statistics.median(values) for name, values in wall.items()}
+    median_cpu = {name: statistics.median(values) for name, values in cpu.items()}
+    return {"realtime_factor": median_wall, "realtime_factor_cpu": median_cpu,
+            "realtime_factor_ratio": median_wall["joint_inverse_dynamics"] / median_wall["ours"],
+            "realtime_factor_runs": wall, "realtime_duration_s": scenario.duration_s}
 
 
 def run_benchmark(scenario_path: str | Path = "diagrams/seed_benchmark.yaml",
                   overrides: str | None = None, quick: bool = False, every: int | None = None,
                   rounds: int = 3, clock: str = "wall", scaling_joints=SCALING_JOINTS,
-                  progress=print) -> dict:
+                  progress=print, realtime_runs: int | None = None) -> dict:
     """Everything of the module docstring, as one dict (the content of benchmark.json).
 
-    `quick` shortens the runs to 7 s, keeps every 5th tick and times fewer chain states;
-    otherwise the whole scenario, every `every`-th tick (default 10).
+    `quick` shortens the runs to 7 s, keeps every 5th tick, times fewer chain states and
+    runs the realtime pair once; otherwise the whole scenario, every `every`-th tick
+    (default 10), and `realtime_runs` pairs (default 3). FieldError (naming the option) for
+    a count below 1.
     """
+    every = check_integer("--every", every, 1) if every is not None else (5 if quick else 10)
+    rounds = check_integer("--rounds", rounds, 1)
+    realtime_runs = (check_integer("--realtime-runs", realtime_runs, 1)
+                     if realtime_runs is not None else (1 if quick else 3))
     scenario = load_scenario(scenario_path, overrides)
     if quick:
         scenario = dataclasses.replace(scenario, duration_s=min(QUICK_DURATION_S,
@@ -87,10 +101,10 @@ def run_benchmark(scenario_path: str | Path = "diagrams/seed_benchmark.yaml",
     result = {"scenario": str(scenario_path), "overrides": overrides, "quick": quick,
               "load_average_before": list(os.getloadavg()), "platform": _platform()}
     progress(f"realtime factors: {scenario.duration_s:g} s of {scenario_path}, ours and joint "
-             "inverse dynamics")
-    result |= realtime_factors(scenario)
+             f"inverse dynamics, {realtime_runs} time(s) each")
+    result |= realtime_factors(scenario, realtime_runs)
     progress("recording the controller's inputs along a run")
-    recording = record_law_inputs(scenario, every or (5 if quick else 10))
+    recording = record_law_inputs(scenario, every)
     other = "cpu" if clock == "wall" else "wall"
     progress(f"timing {len(recording.inputs)} states × {rounds} rounds, {clock} clock")
     result |= tick_benchmark(recording, rounds, clock)
@@ -121,8 +135,10 @@ def format_benchmark_table(result: dict) -> str:
     other = "cpu" if result["clock"] == "wall" else "wall"
     wall, cpu = result["realtime_factor"], result["realtime_factor_cpu"]
     rows = result["scaling"]
+    runs = len(result["realtime_factor_runs"]["ours"])
     lines = [format_tick_table(result, result[f"{other}_clock"]), "",
-             "| realtime factor of the run | ours | joint inverse dynamics | ratio |",
+             "| realtime factor of the run" + (f" (median of {runs})" if runs > 1 else "")
+             + " | ours | joint inverse dynamics | ratio |",
              "|---|---|---|---|",
              (f"| wall clock (as metrics.json) | {wall['ours']:.2f} | "
               f"{wall['joint_inverse_dynamics']:.2f} | {result['realtime_factor_ratio']:.2f} |"),

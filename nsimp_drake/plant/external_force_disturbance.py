@@ -71,8 +71,8 @@ class ExternalForceDisturbance(LeafSystem):
         self._dynamics = plant_dynamics
         self._basis = basis
         self._disturbances = list(disturbances)
-        # When each acts [s, s): outside all of them every output is zero, without a look at
-        # each disturbance (the common case, at every step).
+        # When each acts, [start, start + duration) [s]: outside all of them every output is
+        # zero, without a look at each disturbance (the common case, at every step).
         self._windows = [(d.start_s, d.start_s + d.duration_s) for d in self._disturbances]
         n = plant_dynamics.n
         self._zeros = np.zeros(n)
