@@ -111,9 +111,9 @@ def joint_reference(scenario: Scenario, dynamics: ArmDynamics, q0: np.ndarray, t
     `scenario.controller.reference` and `end_time` [s] the run's duration. The path check
     before a run passes its own sampling and task dimension.
     """
-    key = joint_reference_key(scenario, q0, trajectory, config, end_time, task_dimension)
     config = scenario.controller.reference if config is None else config
     end_time = scenario.duration_s if end_time is None else end_time
+    key = joint_reference_key(scenario, q0, trajectory, config, end_time, task_dimension)
     if key in _IN_PROCESS:
         return _IN_PROCESS[key]
     folder = cache_dir()

@@ -105,9 +105,8 @@ def check_sampled_path(dynamics: ArmDynamics, poses, times: np.ndarray, q: np.nd
     """
     config.validate()
     if config.singularity_margin > 0.0:
-        B = np.array([dynamics.mass_matrix(x) for x in q])
-        J = np.array([dynamics.jacobian(x)[:m] for x in q])
-        sigma = task_conditioning(J, np.linalg.inv(B))
+        B, J = dynamics.mass_matrices_and_jacobians(q)  # one context update per sample
+        sigma = task_conditioning(J[:, :m], np.linalg.inv(B))
         inside = np.flatnonzero(sigma < config.singularity_margin)
         if inside.size:
             k, worst = int(inside[0]), int(np.argmin(sigma))
