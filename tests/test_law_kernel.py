@@ -138,7 +138,8 @@ def test_kernel_equals_numpy_at_random_states():
 
 def test_where_the_kernel_declines_the_numpy_law_runs():
     """Below the damping threshold the numpy law runs: the same numbers exactly, moving or at
-    rest; at rest elsewhere the kernel runs (Ż# = Ḃ = 0), to the tolerance."""
+    rest, with the model evaluated once at the difference's points; at rest elsewhere the
+    kernel runs (Ż# = Ḃ = 0), to the tolerance."""
     rng = np.random.default_rng(5)
     law = NullSpaceImpedanceLaw(fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, "momentum",
                                 singularity=SingularityDamping(), limits=LIMITS)
@@ -146,12 +147,21 @@ def test_where_the_kernel_declines_the_numpy_law_runs():
     q_stretched = np.array([0.1, 0.3, 0.2, 0.05, 0.1, 0.4, 0.0])  # elbow nearly straight
     J = fixture.DYNAMICS.jacobian(q_stretched)[:6]
     assert task_conditioning(J, np.linalg.inv(fixture.DYNAMICS.mass_matrix(q_stretched))) < 0.1
+    model_calls = []
+    points_call = fixture.DYNAMICS.mass_matrices_and_jacobians
     for v in (rng.normal(0.0, 0.3, 7), np.zeros(7)):
         reference, _ = fixture.random_reference(rng, q_stretched, "momentum")
         x = LawInput(0.0, q_stretched, v, reference, rng.normal(0.0, 5.0, 7), None, None, None)
-        fast, slow = x.evaluate(law), x.evaluate(twin)
+        fixture.DYNAMICS.mass_matrices_and_jacobians = (
+            lambda points: model_calls.append(1) or points_call(points))
+        try:
+            fast = x.evaluate(law)
+        finally:
+            del fixture.DYNAMICS.mass_matrices_and_jacobians
+        slow = x.evaluate(twin)
         for field in COMPARED:
             np.testing.assert_array_equal(getattr(fast, field), getattr(slow, field))
+    assert len(model_calls) == 1  # moving: the numpy step reused the kernel's model points
     for _ in range(20):
         x = dataclasses.replace(random_input(rng, "momentum"), v=np.zeros(7))
         assert relative_difference(x.evaluate(law), x.evaluate(twin)) <= TOLERANCE

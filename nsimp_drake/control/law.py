@@ -106,22 +106,6 @@ class NullSpaceTerms:
     B_dot: np.ndarray  # Ḃ, the derivative of B along q̇ [kg m²/s], (n, n)
 
 
-def _kernel_limits(limits: ControllerLimits | None, n: int) -> tuple[np.ndarray, float, float]:
-    """`limits` as `law_kernel.kernel_constants` takes them: the (7, n) rows, ±inf where a
-    limit is off, and δ, k of the avoidance (δ = −1: off)."""
-    inf = np.full(n, np.inf)
-    if limits is None:
-        return np.array((-inf, inf, -inf, inf, inf, inf, inf)), -1.0, 0.0
-    avoiding = limits.margin is not None
-    table = np.array((limits.margin_lower if avoiding else -inf,
-                      limits.margin_upper if avoiding else inf,
-                      limits.limits.position_lower, limits.limits.position_upper,
-                      inf if limits.velocity_onset is None else limits.onset_speed,
-                      inf if limits.effort is None else limits.effort,
-                      inf if limits.torque_step is None else limits.torque_step), float)
-    return table, limits.margin if avoiding else -1.0, float(limits.stiffness)
-
-
 def _times(gain: np.ndarray, x: np.ndarray) -> np.ndarray:
     """gain · x for a gain given by its diagonal (n,) or as a matrix (n, n)."""
     return gain * x if gain.ndim == 1 else gain.dot(x)
@@ -182,12 +166,9 @@ class NullSpaceImpedanceLaw:
             # Imported here: numba loads in a second, and only a law that runs needs it.
             from nsimp_drake.control.law_kernel import kernel_constants, r1_law_kernel
             self._kernel = r1_law_kernel
-            d = self._diagonal
-            limit_rows, margin, stiffness = _kernel_limits(limits, self.n)
             self._kernel_constants = kernel_constants(
-                self.n, self.m, d["D_v"], d["K_v"], d["K_I"], d["K_gamma"], d["D_nu"][0],
-                estimator, 0.0 if singularity is None else float(singularity.threshold),
-                limit_rows, margin, stiffness)
+                self.n, self.m, self._diagonal, estimator,
+                0.0 if singularity is None else float(singularity.threshold), limits)
             self._zeros = np.zeros(self.n)
             self._no_previous = np.full(self.n, np.nan)
 
@@ -205,8 +186,8 @@ class NullSpaceImpedanceLaw:
         return sigma, damping_squared(sigma, self.singularity)
 
     def null_space_terms(self, q: np.ndarray, v: np.ndarray, B: np.ndarray | None = None,
-                         J: np.ndarray | None = None, damping_sq: float | None = None
-                         ) -> NullSpaceTerms:
+                         J: np.ndarray | None = None, damping_sq: float | None = None,
+                         model_points: tuple | None = None) -> NullSpaceTerms:
         """Z, Z# and Λ_ν at q [rad], and the rates Ż#, Ḃ along v = q̇ [rad/s].
 
         The rates are the central difference of `derivative_step` along v/|v|
@@ -216,6 +197,7 @@ class NullSpaceImpedanceLaw:
         (`conditioning`). Where λ² > 0 the basis is the damped one at all three points,
         each with its own λ², anchored and signed as at q: the difference is then that of
         one smooth function, which a singular configuration on a step does not break.
+        `model_points` is (B, J, factor) at the difference's points if already computed.
         """
         if B is None or J is None:
             B, J = self.dynamics.mass_matrix(q), self.dynamics.jacobian(q)[: self.m]
@@ -226,8 +208,11 @@ class NullSpaceImpedanceLaw:
             Z = self.basis(J) if damping_sq == 0.0 else self.basis.damped(J, damping_sq)
             Z_sharp, Lambda = nullspace_inverse_and_inertia(Z, B)
             return NullSpaceTerms(Z, Z_sharp, Lambda, np.zeros_like(Z_sharp), np.zeros_like(B))
-        points, factor = difference
-        B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
+        if model_points is None:
+            points, factor = difference
+            B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
+        else:
+            B_points, J_points, factor = model_points
         Js = np.concatenate((J[None], J_points[:, : self.m]))
         if damping_sq == 0.0:
             Zs = self.basis(Js)
@@ -261,13 +246,14 @@ class NullSpaceImpedanceLaw:
         K_q = d["K_q"] if K_q is None else np.asarray(K_q, float)
         D_q = d["D_q"] if D_q is None else np.asarray(D_q, float)
         terms = self.dynamics.terms(q, v)
-        step = None
+        step, model_points = None, None
         if self._kernel is not None and K_q.ndim == 1 and D_q.ndim == 1:
-            step = self._compiled_step(q, v, reference, estimator_state, tau_ext_measured, K_q,
-                                       D_q, tau_previous, terms)
+            step, model_points = self._compiled_step(q, v, reference, estimator_state,
+                                                     tau_ext_measured, K_q, D_q, tau_previous,
+                                                     terms)
         if step is None:
             step = self._numpy_step(q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
-                                    tau_previous, terms)
+                                    tau_previous, terms, model_points)
         return step
 
     def _limited_step(self, tau, rate, gamma, e_t, e_v, nu, sigma, damping_sq, v, tau_previous,
@@ -285,17 +271,20 @@ class NullSpaceImpedanceLaw:
                            tau_unlimited=tau, limit_activity=activity)
 
     def _compiled_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
-                       tau_previous, terms) -> ControlStep | None:
-        """The step from `law_kernel.r1_law_kernel`, or None where the kernel declines (a step
-        the numpy law must take: damped, or J without full rank)."""
+                       tau_previous, terms) -> tuple[ControlStep | None, tuple | None]:
+        """(the step from `law_kernel.r1_law_kernel`, or None where the kernel declines: a step
+        the numpy law must take, damped or J without full rank; and the model's (B, J,
+        factor) at the points of the central difference, None at rest, for that step)."""
         m = self.m
         difference = central_difference_points(q, v, self.derivative_step)
+        model_points = None
         if difference is None:  # at rest the rates Ż# and Ḃ are 0: both points are q
             B_points, J_points = np.array((terms.B, terms.B)), np.array((terms.J, terms.J))
             factor = 0.0
         else:
             points, factor = difference
             B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
+            model_points = (B_points, J_points, factor)
         ok, tau, rate, gamma, e_t, e_v, nu, sigma, through, may_limit = self._kernel(
             terms.B, terms.Cv, terms.g, terms.J[:m], terms.Jdot_v[:m], B_points, J_points[:, :m],
             factor, q, v, reference.X_WEd.GetAsMatrix34(), terms.X_WE.GetAsMatrix34(),
@@ -306,15 +295,15 @@ class NullSpaceImpedanceLaw:
             self._no_previous if tau_previous is None else np.asarray(tau_previous, float),
             self._kernel_constants)
         if not ok:
-            return None
+            return None, model_points
         activity = np.zeros(len(LIMIT_NAMES))
         activity[2] = through
         return self._limited_step(tau, rate, gamma, e_t, e_v, np.array([nu]), float(sigma), 0.0,
-                                  v, tau_previous, terms.X_WE, activity, may_limit)
+                                  v, tau_previous, terms.X_WE, activity, may_limit), None
 
     def _numpy_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
-                    tau_previous, terms) -> ControlStep:
-        """The step, with numpy throughout."""
+                    tau_previous, terms, model_points: tuple | None = None) -> ControlStep:
+        """The step, with numpy throughout (`model_points` as `null_space_terms` takes them)."""
         m, d = self.m, self._diagonal
         B, J, Jdot_v = terms.B, terms.J[:m], terms.Jdot_v[:m]
         # ndarray.dot rather than @ throughout: the same product, with less overhead on
@@ -327,7 +316,7 @@ class NullSpaceImpedanceLaw:
 
         B_inverse = np.linalg.inv(B)
         sigma, damping_sq = (float(x) for x in self.conditioning(J, B_inverse))
-        null = self.null_space_terms(q, v, B, J, damping_sq)
+        null = self.null_space_terms(q, v, B, J, damping_sq, model_points)
         Z, Lambda_nu, Z_sharp_dot = null.Z, null.Lambda, null.Z_sharp_dot
         nu = null.Z_sharp.dot(v)
 

@@ -24,6 +24,8 @@ from __future__ import annotations
 import numpy as np
 from numba import float64, njit, types
 
+from nsimp_drake.control.limits import ControllerLimits
+
 _VECTOR, _MATRIX, _STACK = (types.Array(float64, dimensions, "A", readonly=True)
                             for dimensions in (1, 2, 3))
 # One signature, in which every array may have any memory layout (Drake returns some
@@ -119,18 +121,32 @@ def _orientation_error(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
     return np.array((x * scale, y * scale, z * scale))
 
 
-def kernel_constants(n: int, m: int, D_v, K_v, K_I, K_gamma, D_nu: float, estimator: str,
-                     threshold: float, limit_rows, margin: float, stiffness: float) -> np.ndarray:
+def kernel_constants(n: int, m: int, diagonal: dict[str, np.ndarray], estimator: str,
+                     threshold: float, limits: ControllerLimits | None) -> np.ndarray:
     """The law's constants as the kernel reads them, one (12, max(n, 5)) array, zero-padded:
-    the gain diagonals D_v, K_v (m), K_I, K_γ (n); the limits' rows [margin_lower;
-    margin_upper; position_lower; position_upper; onset_speed; effort; torque_step] (7, n),
-    ±inf where one is off; and [D_ν, the `ESTIMATOR_CODES` value, the damping threshold
-    (≤ 0: no σ), the avoidance's margin δ (< 0: none) and stiffness k]."""
+    the gain diagonals D_v, K_v (m), K_I, K_γ (n) (from `diagonal`, by gain name); the rows
+    [margin_lower; margin_upper; position_lower; position_upper; onset_speed; effort;
+    torque_step] (7, n) of `limits`, ±inf where one is off (all of them for None); and [D_ν,
+    the `ESTIMATOR_CODES` value, the damping threshold (≤ 0: no σ), the avoidance's margin δ
+    (< 0: none) and stiffness k]."""
+    inf = np.full(n, np.inf)
     constants = np.zeros((12, max(n, 5)))
-    constants[0, :m], constants[1, :m] = D_v, K_v
-    constants[2, :n], constants[3, :n] = K_I, K_gamma
-    constants[4:11, :n] = limit_rows
-    constants[11, :5] = (D_nu, ESTIMATOR_CODES[estimator], threshold, margin, stiffness)
+    constants[0, :m], constants[1, :m] = diagonal["D_v"], diagonal["K_v"]
+    constants[2, :n], constants[3, :n] = diagonal["K_I"], diagonal["K_gamma"]
+    margin, stiffness = -1.0, 0.0
+    constants[4:11, :n] = (-inf, inf, -inf, inf, inf, inf, inf)
+    if limits is not None:
+        if limits.margin is not None:
+            margin, stiffness = limits.margin, limits.stiffness
+            constants[4, :n], constants[5, :n] = limits.margin_lower, limits.margin_upper
+        constants[6, :n] = limits.limits.position_lower
+        constants[7, :n] = limits.limits.position_upper
+        for row, value in ((8, None if limits.velocity_onset is None else limits.onset_speed),
+                           (9, limits.effort), (10, limits.torque_step)):
+            if value is not None:
+                constants[row, :n] = value
+    constants[11, :5] = (diagonal["D_nu"][0], ESTIMATOR_CODES[estimator], threshold, margin,
+                         stiffness)
     return constants
 
 
