@@ -17,10 +17,9 @@ import functools
 from pathlib import Path
 
 import numpy as np
+from arm_model import DYNAMICS, LOWER, UPPER, V_LIMIT
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.law import ESTIMATORS, TaskReference
 from nsimp_drake.control.singularity import task_conditioning
 from nsimp_drake.experiments.benchmark_recording import Recording, record_law_inputs
@@ -30,11 +29,6 @@ FIXTURE = Path(__file__).resolve().parent / "data" / "law_outputs_before_damping
 FIELDS = ("tau", "estimator_rate", "gamma", "nu", "e_t", "e_v")
 STATES_PER_TASK = 500
 SIGMA_FLOOR = 0.1
-
-PLANT, FRAME_E = make_arm_model_plant(p_FE_F=[0.0, 0.0, 0.1])
-DYNAMICS = ArmDynamics(PLANT, FRAME_E)
-LOWER, UPPER = PLANT.GetPositionLowerLimits(), PLANT.GetPositionUpperLimits()
-V_LIMIT = PLANT.GetVelocityUpperLimits()
 
 
 @functools.cache

@@ -11,11 +11,10 @@ import dataclasses
 
 import numpy as np
 import pytest
+from arm_model import DYNAMICS
 from pydrake.math import RigidTransform
 
 from nsimp_drake.arms.config import default_arm
-from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.limits import (
@@ -32,8 +31,6 @@ from nsimp_drake.experiments.metrics import compute_metrics
 from nsimp_drake.experiments.scenario import load_scenario
 from nsimp_drake.experiments.simulation import simulate
 
-PLANT, FRAME_E = make_arm_model_plant(p_FE_F=[0.0, 0.0, 0.1])
-DYNAMICS = ArmDynamics(PLANT, FRAME_E)
 ARM_LIMITS = default_arm().limits
 N = 7
 Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0])

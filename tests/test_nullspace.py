@@ -34,14 +34,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from arm_model import DYNAMICS, LOWER, PLANT, UPPER
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from pydrake.autodiffutils import InitializeAutoDiff
 from pydrake.multibody.tree import JacobianWrtVariable
+from worst_observed import WorstObserved
 
-from nsimp_drake.arms.dynamics import ArmDynamics, linear_first
-from nsimp_drake.arms.model_file import END_EFFECTOR_FRAME_NAME, make_arm_model_plant
+from nsimp_drake.arms.dynamics import linear_first
+from nsimp_drake.arms.model_file import END_EFFECTOR_FRAME_NAME
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import NullSpaceImpedanceLaw
 from nsimp_drake.control.nullspace import (
@@ -60,10 +62,6 @@ from nsimp_drake.control.singularity import SingularityDamping, task_conditionin
 
 EPS = np.finfo(float).eps
 N = 7
-P_FE_F = [0.0, 0.0, 0.1]
-PLANT, FRAME_E = make_arm_model_plant(p_FE_F=P_FE_F)
-DYNAMICS = ArmDynamics(PLANT, FRAME_E)
-LOWER, UPPER = PLANT.GetPositionLowerLimits(), PLANT.GetPositionUpperLimits()
 V_MAX = 2.0  # [rad/s]
 
 FAST = settings(max_examples=500, deadline=None,
@@ -97,16 +95,8 @@ def _bound(C: float, *factors: float) -> float:
     return C * EPS * float(np.prod(factors))
 
 
-REPORT: dict[str, float] = {}
-"""Worst observed values, printed at the end of the module (visible with -s)."""
-
-
-@pytest.fixture(scope="module", autouse=True)
-def print_report():
-    yield
-    print("\nworst observed (errors as multiples of ε where marked):")
-    for what, value in sorted(REPORT.items()):
-        print(f"  {what:48s} {value:10.3g}")
+REPORT = WorstObserved("worst observed (errors as multiples of ε where marked):", 48, ".3g")
+print_report = REPORT.printing_fixture()
 
 
 def assert_small(value: float, what: str, C: float, *factors: float) -> None:
@@ -114,7 +104,7 @@ def assert_small(value: float, what: str, C: float, *factors: float) -> None:
     unit = _bound(1.0, *factors)
     key = f"{what} [value / (ε·factors), allowed {C:g}]"
     ratio = value / unit if unit > 0 else (0.0 if value == 0 else np.inf)
-    REPORT[key] = max(REPORT.get(key, 0.0), ratio)
+    REPORT.largest(key, ratio)
     assert value <= C * unit, f"{what}: {value:.3e} > {C:g} ε Π factors = {C * unit:.3e}"
 
 
@@ -725,8 +715,7 @@ def test_Z_sharp_rate_and_B_rate_against_references(q, v, m, offset):
                                               h0=min(0.05, 0.25 * s))
     errors = [max_abs(x - reference) / scale for x in extrapolated]
     plain_errors = [max_abs(x - reference) / scale for x in plain]
-    REPORT["richardson (final level) vs analytic"] = max(
-        REPORT.get("richardson (final level) vs analytic", 0.0), errors[-1])
+    REPORT.largest("richardson (final level) vs analytic", errors[-1])
     assert errors[-1] <= 1e-10, errors
     for k in range(len(errors) - 1):  # each level gains two orders, down to round-off
         assert errors[k + 1] < errors[k] or errors[k + 1] < 1e-10, errors
@@ -742,7 +731,7 @@ def test_Z_sharp_rate_and_B_rate_against_references(q, v, m, offset):
     error_B = max_abs(B_dot - B_dot_ref) / scale_B
     for what, error in [("Ż#", error_Z), ("Ż# q̇", error_Zv), ("Ḃ", error_B)]:
         key = f"derivative_along {what} (m = {m})"
-        REPORT[key] = max(REPORT.get(key, 0.0), error)
+        REPORT.largest(key, error)
         assert error <= tolerance, (what, error, tolerance)
     assert max_abs(extrapolated[-1][r:] - B_dot_ref) <= 1e-10 * scale_B
 

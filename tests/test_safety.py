@@ -13,12 +13,11 @@ import json
 
 import numpy as np
 import pytest
+from arm_model import DYNAMICS
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 
 from nsimp_drake.arms.config import default_arm
-from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.cli import main
 from nsimp_drake.control.safety import (
     TRIP_KINDS,
@@ -31,8 +30,6 @@ from nsimp_drake.experiments.metrics import compute_metrics
 from nsimp_drake.experiments.scenario import load_scenario
 from nsimp_drake.experiments.simulation import simulate
 
-PLANT, FRAME_E = make_arm_model_plant(p_FE_F=[0.0, 0.0, 0.1])
-DYNAMICS = ArmDynamics(PLANT, FRAME_E)
 LIMITS = default_arm().limits
 BOUNDS = SafetyMonitorConfig().bounds(LIMITS)
 N = 7
@@ -159,7 +156,11 @@ def test_cli_says_a_run_tripped_in_one_line_and_exits_3(tmp_path, capsys, diagra
 
 def test_the_comparison_table_says_which_runs_tripped(tmp_path, diagrams_dir):
     """A tripped run's cells cover it only up to the trip: the table says so under itself."""
-    from nsimp_drake.experiments.comparison import RUN_KINDS, load_comparison, write_tables
+    from nsimp_drake.experiments.comparison import (
+        RUN_KINDS,
+        load_comparison,
+        write_tables,
+    )
 
     config = load_comparison(diagrams_dir / "seed_comparison.yaml")
     results = {c.name: {v.name: {kind: {"status": "completed"} for kind in RUN_KINDS}

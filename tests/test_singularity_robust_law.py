@@ -19,14 +19,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from arm_model import DYNAMICS, LOWER, UPPER
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from law_fixture_states import FIELDS, FIXTURE, evaluate_all, fixture_inputs
 from pydrake.math import RigidTransform, RollPitchYaw
+from worst_observed import WorstObserved
 
 from nsimp_drake.arms.config import default_arm
-from nsimp_drake.arms.dynamics import ArmDynamics
-from nsimp_drake.arms.model_file import make_arm_model_plant
 from nsimp_drake.control.gains import NullSpaceImpedanceGains
 from nsimp_drake.control.law import NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.limits import ControllerLimitsConfig
@@ -38,27 +38,14 @@ from nsimp_drake.control.singularity import (
     task_conditioning,
 )
 
-PLANT, FRAME_E = make_arm_model_plant(p_FE_F=[0.0, 0.0, 0.1])
-DYNAMICS = ArmDynamics(PLANT, FRAME_E)
-LOWER, UPPER = PLANT.GetPositionLowerLimits(), PLANT.GetPositionUpperLimits()
 N = 7
 Q0 = np.array([0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0])
 DAMPING = SingularityDamping()
 LIMITS = ControllerLimitsConfig().resolve(default_arm().limits, 1e-3)
 TORQUE_BOUND_NM = 400.0
-REPORT: dict[str, float] = {}
-
-
-@pytest.fixture(scope="module", autouse=True)
-def print_report():
-    yield
-    print("\nworst observed:")
-    for what, value in sorted(REPORT.items()):
-        print(f"  {what:60s} {value:10.4g}")
-
-
-def record(what: str, value: float) -> None:
-    REPORT[what] = max(REPORT.get(what, -np.inf), float(value))
+REPORT = WorstObserved("worst observed:", 60, ".4g")
+print_report = REPORT.printing_fixture()
+record = REPORT.largest
 
 
 def damped_law(m: int, basis: NullSpaceBasis, limits=LIMITS) -> NullSpaceImpedanceLaw:
