@@ -164,11 +164,11 @@ class NullSpaceBasis:
         """The anchor A (n, r) of the damped basis at a configuration with this N_λ."""
         if self.r > 1:
             return self._reference
-        kept = (projector * projector).sum(axis=0)  # ‖N_λ e_k‖² per joint axis k
         if self._reference is not None:
             overlap = float(np.sum((projector @ self._reference) ** 2))
             if overlap >= self.min_singular_value:
                 return self._reference
+        kept = (projector * projector).sum(axis=0)  # ‖N_λ e_k‖² per joint axis k
         return np.eye(self.n)[:, [int(np.argmax(kept))]]
 
 

@@ -303,7 +303,8 @@ def make_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
 
     monitor = None
     if scenario.monitor.enabled:
-        monitor = builder.AddNamedSystem("safety_monitor", make_safety_monitor(scenario, plant_dynamics))
+        monitor = builder.AddNamedSystem("safety_monitor",
+                                         make_safety_monitor(scenario, plant_dynamics))
         builder.Connect(state, monitor.GetInputPort("state"))
         builder.Connect(controller.GetOutputPort("tau"), monitor.GetInputPort("tau"))
         builder.Connect(source.GetOutputPort("X_WE_desired"), monitor.GetInputPort("X_WE_desired"))

@@ -174,7 +174,12 @@ LIMIT_ACTIVITY_FLOOR_NM = 1e-9  # A limit "acted" in a step if it moved the comm
 
 
 def limits(log: RunLog) -> dict[str, dict[str, float]] | None:
-    """What each of the controller's own limits did: for `torque_saturation`, `torque_rate`, `joint_limit_avoidance` and `velocity_damping`, `steps` (the control steps in which it moved the command by more than 1e-9 N m) and `largest_Nm` (the most it did in one step, on any joint: the largest clip for saturation and rate, the largest torque added for avoidance, through the null space, and for velocity damping) [N m]; None for a controller without them."""
+    """What each of the controller's own limits did: for `torque_saturation`, `torque_rate`,
+    `joint_limit_avoidance` and `velocity_damping`, `steps` (the control steps in which it
+    moved the command by more than 1e-9 N m) and `largest_Nm` (the most it did in one step,
+    on any joint: the largest clip for saturation and rate, the largest torque added for
+    avoidance, through the null space, and for velocity damping) [N m]; None for a
+    controller without them."""
     if log.limit_activity is None:
         return None
     return {name: {"steps": int(np.count_nonzero(column > LIMIT_ACTIVITY_FLOOR_NM)),

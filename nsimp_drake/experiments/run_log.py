@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nsimp_drake.control.limits import LIMIT_NAMES
 from nsimp_drake.experiments.run_status import RunStatus
 
 __all__ = ["DisturbanceWindow", "RunLog"]
@@ -84,7 +85,7 @@ class RunLog:
     velocity_limits: np.ndarray | None = None
     # How the run ended: completed, or tripped / failed / interrupted with the log up to then.
     status: RunStatus = field(default_factory=RunStatus)
-    # (N, 4) how much each of the controller's own limits acted per step [N m], in the order
+    # (N, len(LIMIT_NAMES)) how much each of the controller's own limits acted per step [N m], in the order
     # of control.limits.LIMIT_NAMES; None for a controller without them.
     limit_activity: np.ndarray | None = None
 
@@ -195,9 +196,10 @@ class RunLog:
             actual = getattr(self, name).shape
             if actual != shape:
                 raise ValueError(f"RunLog.{name} has shape {actual}, expected {meaning[name]} = {shape}")
-        if self.limit_activity is not None and self.limit_activity.shape != (N, 4):
+        limits = len(LIMIT_NAMES)
+        if self.limit_activity is not None and self.limit_activity.shape != (N, limits):
             raise ValueError(f"RunLog.limit_activity has shape {self.limit_activity.shape}, "
-                             f"expected (N, 4) = ({N}, 4)")
+                             f"expected (N, {limits}) = ({N}, {limits})")
         for i, d in enumerate(self.disturbances):
             if not (np.isfinite(d.start_s) and np.isfinite(d.end_s)) or d.end_s < d.start_s:
                 raise ValueError(
