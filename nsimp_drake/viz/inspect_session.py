@@ -319,9 +319,9 @@ class InspectSession:
         v = self.plant.GetVelocities(self.plant_context).copy()
         p_WE = dynamics.pose(q).translation().copy()
         p_d = self.target_source.current_sample(self.source_context).p_WE
-        J = dynamics.jacobian(q)[: self._m]
-        B = dynamics.mass_matrix(q)
-        nu = nullspace_inverse(nullspace_basis_at(self._basis, J, B), B) @ v
+        J, B = dynamics.jacobian(q)[: self._m], dynamics.mass_matrix(q)
+        nu = nullspace_inverse(nullspace_basis_at(  # with the law's own damping, as the log's ν
+            self._basis, J, B, self.scenario.controller.singularity), B) @ v
         deviation = float(np.linalg.norm(p_d - p_WE))
         push_force = (self.push_system.force(self.push_context)
                       if self.push_system.is_active(self.push_context) else np.zeros(3))
