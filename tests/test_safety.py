@@ -156,11 +156,8 @@ def test_cli_says_a_run_tripped_in_one_line_and_exits_3(tmp_path, capsys, diagra
 
 def test_the_comparison_table_says_which_runs_tripped(tmp_path, diagrams_dir):
     """A tripped run's cells cover it only up to the trip: the table says so under itself."""
-    from nsimp_drake.experiments.comparison import (
-        RUN_KINDS,
-        load_comparison,
-        write_tables,
-    )
+    from nsimp_drake.experiments.comparison import load_comparison
+    from nsimp_drake.experiments.comparison_tables import RUN_KINDS, write_tables
 
     config = load_comparison(diagrams_dir / "seed_comparison.yaml")
     results = {c.name: {v.name: {kind: {"status": "completed"} for kind in RUN_KINDS}

@@ -46,10 +46,11 @@ from nsimp_drake.cli.bench import add_bench_arguments, run_bench_from_args
 from nsimp_drake.cli.run import run_scenario_file, write_replay
 from nsimp_drake.cli.sweep import add_sweep_arguments, run_sweep_from_args
 from nsimp_drake.experiments.comparison import (
-    print_tables,
+    load_comparison,
     run_comparison,
     run_statuses,
 )
+from nsimp_drake.experiments.comparison_tables import print_tables
 from nsimp_drake.experiments.interrupts import catching_interrupts, interruptible
 from nsimp_drake.experiments.run_status import (
     EXIT_CODE_HELP,
@@ -148,7 +149,7 @@ def _compare(args: argparse.Namespace) -> int:
         replay_writer=None if args.no_replays else write_replay, scheduler=args.scheduler,
         overwrite=args.overwrite,
         extras=[lambda folder, results: plot_comparison(args.comparison, results, folder)])
-    print_tables(args.comparison, results)
+    print_tables(load_comparison(args.comparison), results)
     print(f"wrote {args.out}/comparison.md, comparison.csv, comparison.json and plots")
     statuses = run_statuses(results)
     incomplete = [s for s in statuses if not s.completed]

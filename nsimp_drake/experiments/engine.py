@@ -10,11 +10,13 @@ result as it arrives, in completion order. Where it runs:
   each; its scheduler, workers and their HTTP server (on a free port) listen on
   127.0.0.1 only. Threads would not help: every Python `LeafSystem` callback holds
   the GIL, so one thread per process is the fastest layout (measured: threads lose to
-  serial);
+  serial). Their statistical profiler is off (see `_LOCAL_WORKER_CONFIG`);
 - `scheduler="tcp://HOST:PORT"`: an existing cluster, e.g. `dask scheduler` and
   `dask worker tcp://HOST:PORT --nthreads 1` started by hand, or a SLURM/PBS cluster from
   dask-jobqueue. Its workers need the same nsimp_drake installed, and a shared file
   system for jobs that write files (the comparison does; sweeps return rows only).
+  Start its workers with `DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False` for the
+  local workers' speed.
 
 The first batch on each worker pays for importing Drake and building the first diagram
 (a few seconds); batching several runs per task spreads that cost.
@@ -36,6 +38,12 @@ STOP_GRACE_S = 30.0
 """After SIGINT or SIGTERM, how long the engine waits for the batches still out (which stop
 at their next step) before it gives them up and raises `Interrupted` [s, wall clock]."""
 _POLL_S = 0.25  # how often the engine looks for a signal while it waits [s]
+# The local workers' statistical profiler (for the dashboard's profile page) takes the GIL
+# every 10 ms to walk the running task's stack; a simulation's Python callbacks sit under
+# Drake's C++ frames, and the seed benchmark simulated 10-20 % slower in such a worker than
+# in a plain process (paired runs on 2 cores). The GIL monitor is off for the same reason.
+_LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
+                        "distributed.admin.system-monitor.gil.enabled": False}
 
 
 def _warm_up() -> None:
@@ -69,6 +77,7 @@ def _sigint_blocked() -> Iterator[None]:
 
 @contextmanager
 def _client(workers: int, scheduler: str | None):
+    import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
@@ -78,7 +87,7 @@ def _client(workers: int, scheduler: str | None):
         finally:
             client.close()
         return
-    with _sigint_blocked():
+    with _sigint_blocked(), dask.config.set(_LOCAL_WORKER_CONFIG):
         cluster = LocalCluster(n_workers=workers, processes=True, threads_per_worker=1,
                                host="127.0.0.1", dashboard_address="127.0.0.1:0")
         client = Client(cluster)

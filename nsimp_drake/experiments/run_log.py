@@ -14,6 +14,7 @@ trip is exact (float64 arrays are stored as they are). Files of the previous lay
 from __future__ import annotations
 
 import dataclasses
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -241,7 +242,7 @@ class RunLog:
 
     # --------------------------------------------------------------------- io
     def save_npz(self, path: str | Path) -> Path:
-        """Write the log to ``path`` (.npz, compressed, no pickle). Returns the path written.
+        """Write the log to ``path`` (.npz, compressed, no pickle: what np.load reads). Returns the path written.
 
         The file is written at exactly ``path`` (numpy's automatic ``.npz`` suffix is not added).
         """
@@ -262,8 +263,12 @@ class RunLog:
         arrays["status_time_s"] = np.array(np.nan if status.time_s is None else status.time_s)
         if self.limit_activity is not None:
             arrays["limit_activity"] = self.limit_activity
-        with open(path, "wb") as f:
-            np.savez_compressed(f, **arrays)
+        # np.savez_compressed's zlib level 6 took 0.5 s for a 25.5 s run; level 1 takes
+        # 0.3 s and the file is as small (1 % larger): sampled floats barely compress.
+        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
+            for name, value in arrays.items():
+                with archive.open(name + ".npy", "w", force_zip64=True) as stream:
+                    np.lib.format.write_array(stream, np.asanyarray(value), allow_pickle=False)
         return path
 
     @classmethod

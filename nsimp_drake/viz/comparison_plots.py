@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -51,25 +54,35 @@ def _shade_disturbances(ax, log: RunLog) -> None:
 def plot_comparison(config_path: str | Path, results: dict, out_dir: str | Path) -> list[Path]:
     """Writes, per condition, the comparison plots into `out_dir`; returns their paths.
 
-    Runs without a log are left out, and runs that did not complete are labelled so.
+    Runs without a log are left out, and runs that did not complete are labelled so. Where
+    the platform forks (Linux), each condition is drawn in a process of its own, side by
+    side (drawing took 4-5 s a condition); `results` is not read (the logs are).
     """
+    names = [condition.name for condition in load_comparison(config_path).conditions]
+    jobs = [(config_path, out_dir, name) for name in names]
+    if len(jobs) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [path for job in jobs for path in _plot_condition(job)]
+    with ProcessPoolExecutor(min(len(jobs), os.cpu_count() or 1),
+                             mp_context=multiprocessing.get_context("fork")) as pool:
+        return [path for paths in pool.map(_plot_condition, jobs) for path in paths]
+
+
+def _plot_condition(job: tuple) -> list[Path]:
+    """The plots of one condition: job = (comparison file, out_dir, condition name)."""
+    config_path, out_dir, name = job
     config = load_comparison(config_path)
     out_dir = Path(out_dir)
-    written = []
-    for condition in config.conditions:
-        tracking, collision = (_logs(config, out_dir / condition.name, task)
-                               for task in ("tracking", "collision"))
-        if not tracking or not collision:
-            continue
-        title = f"{config.name}, {condition.name} plant"
-        written += [
-            _errors(tracking, title, out_dir / f"position_error_{condition.name}.png"),
-            _collision_zoom(collision, title, out_dir / f"collision_zoom_{condition.name}.png"),
-            _envelopes(collision, title, out_dir / f"error_envelope_{condition.name}.png"),
-            _torques(tracking, title, out_dir / f"joint_torques_{condition.name}.png"),
-            _nullspace(tracking, title, out_dir / f"nullspace_{condition.name}.png"),
-        ]
-    return written
+    tracking, collision = (_logs(config, out_dir / name, task) for task in ("tracking", "collision"))
+    if not tracking or not collision:
+        return []
+    title = f"{config.name}, {name} plant"
+    return [
+        _errors(tracking, title, out_dir / f"position_error_{name}.png"),
+        _collision_zoom(collision, title, out_dir / f"collision_zoom_{name}.png"),
+        _envelopes(collision, title, out_dir / f"error_envelope_{name}.png"),
+        _torques(tracking, title, out_dir / f"joint_torques_{name}.png"),
+        _nullspace(tracking, title, out_dir / f"nullspace_{name}.png"),
+    ]
 
 
 def _logs(config, condition_dir: Path, task: str) -> dict[str, RunLog]:
