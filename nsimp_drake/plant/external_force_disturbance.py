@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.control.nullspace import NullSpaceBasis
@@ -83,6 +83,13 @@ class ExternalForceDisturbance(LeafSystem):
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._CalcSpatialForces,
         )
+        # The pushes' and loads' generalized force, once a step for the two outputs that
+        # read it (the plant's input and τ_ext).
+        self._generalized_force_cache = self.DeclareCacheEntry(
+            "generalized_force", ValueProducer(
+                allocate=lambda: AbstractValue.Make(object()),
+                calc=lambda context, value: value.set_value(self._generalized_force(context))),
+            {self.time_ticket(), self._state_port.ticket()})
         self.DeclareVectorOutputPort("applied_generalized_force", n, self._CalcGeneralizedForce)
         self.DeclareVectorOutputPort("tau_ext", n, self._CalcTauExt)
 
@@ -130,14 +137,14 @@ class ExternalForceDisturbance(LeafSystem):
         return tau
 
     def _CalcGeneralizedForce(self, context, output: BasicVector) -> None:
-        output.SetFromVector(self._generalized_force(context) if self._any_active(context)
-                             else self._zeros)
+        output.SetFromVector(self._generalized_force_cache.Eval(context)
+                             if self._any_active(context) else self._zeros)
 
     def _CalcTauExt(self, context, output: BasicVector) -> None:
         if not self._any_active(context):
             output.SetFromVector(self._zeros)
             return
-        tau_ext = -self._generalized_force(context)
+        tau_ext = -self._generalized_force_cache.Eval(context)
         pulses = self._active(context, ForcePulse)
         if pulses:
             q = self._q(context)
