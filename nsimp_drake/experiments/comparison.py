@@ -4,7 +4,8 @@ A comparison file (e.g. `diagrams/seed_comparison.yaml`) names three tasks (the 
 tracking task, a collision while holding still, and a pure null-space push), the controller
 variants and the plant conditions, and optionally the arm every run uses (`arm:`, e.g.
 `!ArmPreset {name: ...}`; without it each task file's own arm). Every (condition,
-variant) pair runs every task; the table puts the article's published figures beside ours.
+variant) pair runs every task; the tables (`comparison_tables`) put the article's
+published figures beside ours.
 """
 
 # No `from __future__ import annotations`: yaml_load_typed reads real annotation types.
@@ -50,7 +51,6 @@ from nsimp_drake.validation import (
 
 ReplayWriter = Callable[[RunLog, Scenario, Path], Any]
 """Writes a replay of one run into its folder: (log, scenario, run folder)."""
-
 
 
 @dataclass

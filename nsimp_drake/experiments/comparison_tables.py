@@ -119,9 +119,8 @@ def write_tables(config: ComparisonConfig, results: dict, out_dir: Path) -> None
         indent=2))
 
 
-def print_tables(config, results: dict, emit=print) -> None:
-    """Prints each condition's table of `config` (a ComparisonConfig) as aligned text, laid
-    out like the article's."""
+def print_tables(config: ComparisonConfig, results: dict, emit=print) -> None:
+    """Prints each condition's table as aligned text, laid out like the article's."""
     for condition in config.conditions:
         rows = table_rows(config, results, condition.name)
         widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]

@@ -41,7 +41,8 @@ _POLL_S = 0.25  # how often the engine looks for a signal while it waits [s]
 # The local workers' statistical profiler (for the dashboard's profile page) takes the GIL
 # every 10 ms to walk the running task's stack; a simulation's Python callbacks sit under
 # Drake's C++ frames, and the seed benchmark simulated 10-20 % slower in such a worker than
-# in a plain process (paired runs on 2 cores). The GIL monitor is off for the same reason.
+# in a plain process (paired runs on 2 cores). The GIL monitor (which samples the GIL
+# every 1 ms where gilknocker is installed) is off for the same reason.
 _LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
                         "distributed.admin.system-monitor.gil.enabled": False}
 

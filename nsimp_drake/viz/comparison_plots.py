@@ -56,7 +56,7 @@ def plot_comparison(config_path: str | Path, results: dict, out_dir: str | Path)
 
     Runs without a log are left out, and runs that did not complete are labelled so. Where
     the platform forks (Linux), each condition is drawn in a process of its own, side by
-    side (drawing took 4-5 s a condition); `results` is not read (the logs are).
+    side (about 3 s a condition); `results` is not read (the logs are).
     """
     names = [condition.name for condition in load_comparison(config_path).conditions]
     jobs = [(config_path, out_dir, name) for name in names]
