@@ -285,7 +285,7 @@ class NullSpaceImpedanceLaw:
             points, factor = difference
             B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
             model_points = (B_points, J_points, factor)
-        ok, tau, rate, gamma, e_t, e_v, nu, sigma, through, may_limit = self._kernel(
+        ok, outputs, nu, sigma, through, may_limit = self._kernel(
             terms.B, terms.Cv, terms.g, terms.J[:m], terms.Jdot_v[:m], B_points, J_points[:, :m],
             factor, q, v, reference.X_WEd.GetAsMatrix34(), terms.X_WE.GetAsMatrix34(),
             reference.V_WEd[:m], reference.A_WEd[:m], reference.q_d,
@@ -296,10 +296,13 @@ class NullSpaceImpedanceLaw:
             self._kernel_constants)
         if not ok:
             return None, model_points
+        n = self.n
+        tau, rate, gamma = outputs[:n], outputs[n:2 * n], outputs[2 * n:3 * n]
         activity = np.zeros(len(LIMIT_NAMES))
         activity[2] = through
-        return self._limited_step(tau, rate, gamma, e_t, e_v, np.array([nu]), float(sigma), 0.0,
-                                  v, tau_previous, terms.X_WE, activity, may_limit), None
+        return self._limited_step(tau, rate, gamma, outputs[3 * n:3 * n + m], outputs[3 * n + m:],
+                                  np.array([nu]), float(sigma), 0.0, v, tau_previous, terms.X_WE,
+                                  activity, may_limit), None
 
     def _numpy_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
                     tau_previous, terms, model_points: tuple | None = None) -> ControlStep:

@@ -13,7 +13,9 @@ numpy law's.
 
 The formulas are those of `control.law` and `control.nullspace`, term by term, in the
 same order; only the floating-point rounding differs (tests/test_law_kernel.py pins the two
-to 1e-9 relative). numba's linear algebra is LAPACK's, through SciPy.
+to 1e-9 relative). On these sizes plain loops beat numba's BLAS and LAPACK calls, so the
+products, the inverses (Cholesky) and the null vector (a Householder QR) are loops; only the
+eigenvalue behind σ is LAPACK's, through SciPy.
 
 The kernel compiles on its first call in a process (a few seconds), and numba caches the
 machine code beside this file (or in NUMBA_CACHE_DIR) for later processes.
@@ -41,52 +43,149 @@ ESTIMATOR_CODES = {"momentum": 0, "measured": 1, "literal": 2, "off": 3}
 
 
 @njit(cache=True)
-def _determinant(A: np.ndarray) -> float:
-    """det(A) of a small square matrix, by Gaussian elimination with partial pivoting (as
-    LAPACK's getrf); A is overwritten. Called 3n times a tick, where np.linalg.det's own
-    overhead would cost more than the elimination."""
-    size = A.shape[0]
-    determinant = 1.0
-    for column in range(size):
-        pivot = column
-        for row in range(column + 1, size):
-            if abs(A[row, column]) > abs(A[pivot, column]):
-                pivot = row
-        if A[pivot, column] == 0.0:
-            return 0.0
-        if pivot != column:
-            for k in range(column, size):
-                A[column, k], A[pivot, k] = A[pivot, k], A[column, k]
-            determinant = -determinant
-        determinant *= A[column, column]
-        for row in range(column + 1, size):
-            ratio = A[row, column] / A[column, column]
-            for k in range(column + 1, size):
-                A[row, k] -= ratio * A[column, k]
-    return determinant
+def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """A x by plain loops: on these sizes (7 × 7 and less) a third of the time numba's BLAS
+    call takes, with the same products summed in order."""
+    rows, columns = A.shape
+    out = np.empty(rows)
+    for i in range(rows):
+        total = 0.0
+        for j in range(columns):
+            total += A[i, j] * x[j]
+        out[i] = total
+    return out
+
+
+@njit(cache=True)
+def _dot(x: np.ndarray, y: np.ndarray) -> float:
+    """x · y by a plain loop."""
+    total = 0.0
+    for i in range(x.size):
+        total += x[i] * y[i]
+    return total
+
+
+@njit(cache=True)
+def _transposed_matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Aᵀ x by plain loops."""
+    rows, columns = A.shape
+    out = np.zeros(columns)
+    for i in range(rows):
+        for j in range(columns):
+            out[j] += A[i, j] * x[i]
+    return out
+
+
+@njit(cache=True)
+def _matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A B by plain loops."""
+    rows, inner = A.shape
+    columns = B.shape[1]
+    out = np.zeros((rows, columns))
+    for i in range(rows):
+        for k in range(inner):
+            a = A[i, k]
+            for j in range(columns):
+                out[i, j] += a * B[k, j]
+    return out
+
+
+@njit(cache=True)
+def _spd_inverse(S: np.ndarray) -> tuple[np.ndarray, bool]:
+    """(S⁻¹, True) for a symmetric positive-definite S, by its Cholesky factor L
+    (S⁻¹ = L⁻ᵀ L⁻¹, symmetric by construction); (anything, False) where S is not
+    positive definite to working precision. B and J B⁻¹ Jᵀ are both SPD where the kernel
+    applies; np.linalg.inv (LU) gives the same inverse to rounding."""
+    size = S.shape[0]
+    L = np.zeros((size, size))
+    for j in range(size):
+        diagonal = S[j, j]
+        for k in range(j):
+            diagonal -= L[j, k] * L[j, k]
+        if not diagonal > 0.0:
+            return L, False
+        L[j, j] = np.sqrt(diagonal)
+        for i in range(j + 1, size):
+            total = S[i, j]
+            for k in range(j):
+                total -= L[i, k] * L[j, k]
+            L[i, j] = total / L[j, j]
+    L_inverse = np.zeros((size, size))
+    for i in range(size):
+        L_inverse[i, i] = 1.0 / L[i, i]
+        for j in range(i):
+            total = 0.0
+            for k in range(j, i):
+                total -= L[i, k] * L_inverse[k, j]
+            L_inverse[i, j] = total / L[i, i]
+    inverse = np.empty((size, size))
+    for i in range(size):
+        for j in range(i, size):
+            total = 0.0
+            for k in range(j, size):
+                total += L_inverse[k, i] * L_inverse[k, j]
+            inverse[i, j] = total
+            inverse[j, i] = total
+    return inverse, True
 
 
 @njit(cache=True)
 def _unit_cross_product(J: np.ndarray) -> tuple[np.ndarray, bool]:
     """z/|z| for the generalized cross product z of J (n−1, n) (`nullspace.
     generalized_cross_product`), and False where J has lost rank (|z| ≤ 1e-12 of Hadamard's
-    bound)."""
+    bound).
+
+    By a Householder QR of Jᵀ = Q R (n−1 reflections) rather than n determinants: q, the
+    last column of Q, spans null(J), and det([J; qᵀ]) = (−1)^(n−1) Π R_kk. Expanding that
+    determinant along its last row gives (−1)^(n−1) q·z, so q·z = Π R_kk: z/|z| is q times
+    the sign of Π R_kk, and |z| = |Π R_kk|.
+    """
     m, n = J.shape
-    z = np.empty(n)
-    minor = np.empty((m, m))
-    for i in range(n):
-        for row in range(m):
-            k = 0
-            for j in range(n):
-                if j != i:
-                    minor[row, k] = J[row, j]
-                    k += 1
-        z[i] = (1.0 if i % 2 == 0 else -1.0) * _determinant(minor)
-    norm = np.sqrt(np.sum(z * z))
+    A = np.empty((n, m))
+    for i in range(m):
+        for j in range(n):
+            A[j, i] = J[i, j]
+    reflectors = np.zeros((n, m))
+    scales = np.zeros(m)
+    product = 1.0
+    for k in range(m):
+        norm = 0.0
+        for i in range(k, n):
+            norm += A[i, k] * A[i, k]
+        norm = np.sqrt(norm)
+        if norm == 0.0:
+            return np.zeros(n), False
+        diagonal = -norm if A[k, k] >= 0.0 else norm  # R_kk, of the sign that avoids cancellation
+        for i in range(k, n):
+            reflectors[i, k] = A[i, k]
+        reflectors[k, k] -= diagonal
+        length_sq = 0.0
+        for i in range(k, n):
+            length_sq += reflectors[i, k] * reflectors[i, k]
+        scales[k] = 2.0 / length_sq
+        for j in range(k + 1, m):
+            projection = 0.0
+            for i in range(k, n):
+                projection += reflectors[i, k] * A[i, j]
+            projection *= scales[k]
+            for i in range(k, n):
+                A[i, j] -= projection * reflectors[i, k]
+        product *= diagonal
+    q = np.zeros(n)
+    q[n - 1] = 1.0
+    for k in range(m - 1, -1, -1):  # q = H_1 ⋯ H_(n−1) e_n
+        projection = 0.0
+        for i in range(k, n):
+            projection += reflectors[i, k] * q[i]
+        projection *= scales[k]
+        for i in range(k, n):
+            q[i] -= projection * reflectors[i, k]
     bound = 1.0
     for row in range(m):
         bound *= np.sqrt(np.sum(J[row] * J[row]))
-    return z / norm, norm > 1e-12 * bound
+    if product < 0.0:
+        q = -q
+    return q, abs(product) > 1e-12 * bound
 
 
 @njit(cache=True)
@@ -94,8 +193,8 @@ def _null_vector_and_inverse(J: np.ndarray, B: np.ndarray):
     """(z, z# = zᵀB/Λ, Λ = zᵀ B z, full rank) at one point (`nullspace.
     nullspace_inverse_and_inertia` for r = 1)."""
     z, full_rank = _unit_cross_product(J)
-    Bz = B @ z
-    inertia = Bz @ z
+    Bz = _matvec(B, z)
+    inertia = _dot(Bz, z)
     return z, Bz / inertia, inertia, full_rank
 
 
@@ -104,7 +203,7 @@ def _orientation_error(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
     """e_o = 2 ε of R_d R_eᵀ's unit quaternion (η, ε) with η ≥ 0 (`orientation.
     orientation_error`), by the branch on the largest of the trace and the diagonal that
     Drake's RotationMatrix::ToQuaternion takes."""
-    M = R_WEd @ R_WE.T
+    M = _matmul(R_WEd, R_WE.T)
     trace = M[0, 0] + M[1, 1] + M[2, 2]
     if trace >= M[0, 0] and trace >= M[1, 1] and trace >= M[2, 2]:
         w, x, y, z = 1.0 + trace, M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]
@@ -162,54 +261,56 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, 
     the estimator state, τ_ext (zeros when not read), the diagonals of K_q and D_q, the last
     command (NaN: none), and the law's constants (`kernel_constants`).
 
-    Returns (ok, τ before the limits, estimator rate, γ, e_t, e_v, ν, σ, the avoidance's
-    torque through the null space (max |B z Λ⁻¹ zᵀ τ_jl|, 0 where it does not act), and
-    whether a limit on the command may act, so that `limit_command` must run).
+    Returns (ok, [τ before the limits; estimator rate; γ; e_t; e_v] (3n + 2m: one array,
+    which numba returns for less than five), ν, σ, the avoidance's torque through the null
+    space (max |B z Λ⁻¹ zᵀ τ_jl|, 0 where it does not act), and whether a limit on the
+    command may act, so that `limit_command` must run).
     ok is False (and the rest undefined) where the law is not this kernel's: σ below the
-    threshold, or J without full rank at one of the three points.
+    threshold, J without full rank at one of the three points, or B or J B⁻¹ Jᵀ not positive
+    definite to working precision.
     """
     n, m = q.size, J.shape[0]
     D_v, K_v, K_I, K_gamma = constants[0, :m], constants[1, :m], constants[2, :n], constants[3, :n]
     limit_table = constants[4:11, :n]
     D_nu, estimator, threshold = constants[11, 0], int(constants[11, 1]), constants[11, 2]
     margin, stiffness = constants[11, 3], constants[11, 4]
-    B, J, v = np.ascontiguousarray(B), np.ascontiguousarray(J), np.ascontiguousarray(v)
-    B_plus, B_minus = np.ascontiguousarray(B_points[0]), np.ascontiguousarray(B_points[1])
-    B_inverse = np.linalg.inv(B)
-    Binv_Jt = B_inverse @ J.T
-    inverse_inertia = J @ Binv_Jt
+    B_inverse, positive = _spd_inverse(B)
+    empty = np.empty(0)
+    if not positive:
+        return False, empty, 0.0, np.inf, 0.0, True
+    Binv_Jt = _matmul(B_inverse, J.T)
+    inverse_inertia = _matmul(J, Binv_Jt)
     sigma = np.inf
     if threshold > 0.0:
         sigma = np.sqrt(max(np.linalg.eigvalsh(inverse_inertia)[0], 0.0))
-    empty = np.empty(0)
     if not sigma >= threshold:
-        return False, empty, empty, empty, empty, empty, 0.0, sigma, 0.0, True
+        return False, empty, 0.0, sigma, 0.0, True
+    task_inertia, positive = _spd_inverse(inverse_inertia)
     z, z_sharp, inertia, full_rank = _null_vector_and_inverse(J, B)
-    _, z_sharp_plus, _, plus_rank = _null_vector_and_inverse(J_points[0], B_plus)
-    _, z_sharp_minus, _, minus_rank = _null_vector_and_inverse(J_points[1], B_minus)
-    if not (full_rank and plus_rank and minus_rank):
-        return False, empty, empty, empty, empty, empty, 0.0, sigma, 0.0, True
+    _, z_sharp_plus, _, plus_rank = _null_vector_and_inverse(J_points[0], B_points[0])
+    _, z_sharp_minus, _, minus_rank = _null_vector_and_inverse(J_points[1], B_points[1])
+    if not (positive and full_rank and plus_rank and minus_rank):
+        return False, empty, 0.0, sigma, 0.0, True
     z_sharp_dot = (z_sharp_plus - z_sharp_minus) * factor
-    B_dot = (B_plus - B_minus) * factor
-    nu = z_sharp @ v
+    B_dot = (B_points[0] - B_points[1]) * factor
+    nu = _dot(z_sharp, v)
 
     e_t = np.empty(m)
     e_t[:3] = X_WEd[:, 3] - X_WE[:, 3]
     if m == 6:
-        e_t[3:] = _orientation_error(np.ascontiguousarray(X_WEd[:, :3]),
-                                     np.ascontiguousarray(X_WE[:, :3]))
+        e_t[3:] = _orientation_error(X_WEd[:, :3], X_WE[:, :3])
     if estimator == 0:
-        gamma = estimator_state + K_I * (B @ v)
+        gamma = estimator_state + K_I * _matvec(B, v)
     elif estimator == 3:
         gamma = np.zeros(n)
     else:
         gamma = estimator_state.copy()
-    J_sharp = Binv_Jt @ np.linalg.inv(inverse_inertia)
-    e_v = v_d - J @ v
-    u_v = a_d + D_v * e_v + K_v * e_t - J @ (B_inverse @ gamma)
+    J_sharp = _matmul(Binv_Jt, task_inertia)
+    e_v = v_d - _matvec(J, v)
+    u_v = a_d + D_v * e_v + K_v * e_t - _matvec(J, _matvec(B_inverse, gamma))
 
     # μ_ν = zᵀ C z − Λ_ν ż# z with zᵀ C z = ½ zᵀ Ḃ z (nullspace.nullspace_coriolis).
-    mu_nu = 0.5 * (z @ (B_dot @ z)) - inertia * (z_sharp_dot @ z)
+    mu_nu = 0.5 * _dot(z, _matvec(B_dot, z)) - inertia * _dot(z_sharp_dot, z)
     e_nu = -nu
     posture = K_q * (q_d - q) - D_q * v
     through = 0.0  # the avoidance's share of the null-space torque (limits.avoidance_torque)
@@ -217,15 +318,15 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, 
         tau_jl = stiffness * (np.maximum(0.0, margin - (q - limit_table[2]))
                               - np.maximum(0.0, margin - (limit_table[3] - q)))
         posture = posture + tau_jl
-        through = np.max(np.abs(B @ (z * ((z @ tau_jl) / inertia))))
-    impedance = mu_nu * e_nu + D_nu * e_nu + z @ posture
+        through = np.max(np.abs(_matvec(B, z * (_dot(z, tau_jl) / inertia))))
+    impedance = mu_nu * e_nu + D_nu * e_nu + _dot(z, posture)
     u_nu = impedance / inertia
 
-    B_u_q = B @ (J_sharp @ (u_v - Jdot_v) + z * (u_nu - z_sharp_dot @ v))
+    B_u_q = _matvec(B, _matvec(J_sharp, u_v - Jdot_v) + z * (u_nu - _dot(z_sharp_dot, v)))
     tau = B_u_q + Cv + g
-    cross_term = B_inverse @ (J.T @ e_v) / K_gamma
+    cross_term = _matvec(B_inverse, _transposed_matvec(J, e_v)) / K_gamma
     if estimator == 0:
-        rate = -K_I * (gamma + B_u_q + B_dot @ v) - cross_term
+        rate = -K_I * (gamma + B_u_q + _matvec(B_dot, v)) - cross_term
     elif estimator == 1:
         rate = -K_I * (gamma + tau_ext) - cross_term
     elif estimator == 2:
@@ -235,4 +336,7 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, 
     # The tests of limits.limit_command, each with its own comparison (NaN compares false).
     may_limit = (np.any(np.abs(v) > limit_table[4]) or np.any(np.abs(tau) > limit_table[5])
                  or np.any(np.abs(tau - tau_previous) > limit_table[6]))
-    return True, tau, rate, gamma, e_t, e_v, nu, sigma, through, may_limit
+    outputs = np.empty(3 * n + 2 * m)
+    outputs[:n], outputs[n:2 * n], outputs[2 * n:3 * n] = tau, rate, gamma
+    outputs[3 * n:3 * n + m], outputs[3 * n + m:] = e_t, e_v
+    return True, outputs, nu, sigma, through, may_limit
