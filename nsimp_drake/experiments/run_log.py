@@ -86,8 +86,8 @@ class RunLog:
     velocity_limits: np.ndarray | None = None
     # How the run ended: completed, or tripped / failed / interrupted with the log up to then.
     status: RunStatus = field(default_factory=RunStatus)
-    # (N, len(LIMIT_NAMES)) how much each of the controller's own limits acted per step [N m], in the order
-    # of control.limits.LIMIT_NAMES; None for a controller without them.
+    # (N, len(LIMIT_NAMES)) how much each of the controller's own limits acted per step
+    # [N m], in the order of control.limits.LIMIT_NAMES; None for a controller without them.
     limit_activity: np.ndarray | None = None
 
     def __post_init__(self) -> None:
@@ -242,7 +242,8 @@ class RunLog:
 
     # --------------------------------------------------------------------- io
     def save_npz(self, path: str | Path) -> Path:
-        """Write the log to ``path`` (.npz, compressed, no pickle: what np.load reads). Returns the path written.
+        """Write the log to ``path`` (.npz, compressed, no pickle: what np.load reads).
+        Returns the path written.
 
         The file is written at exactly ``path`` (numpy's automatic ``.npz`` suffix is not added).
         """

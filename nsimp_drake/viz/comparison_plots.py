@@ -72,7 +72,8 @@ def _plot_condition(job: tuple) -> list[Path]:
     config_path, out_dir, name = job
     config = load_comparison(config_path)
     out_dir = Path(out_dir)
-    tracking, collision = (_logs(config, out_dir / name, task) for task in ("tracking", "collision"))
+    tracking, collision = (_logs(config, out_dir / name, task)
+                           for task in ("tracking", "collision"))
     if not tracking or not collision:
         return []
     title = f"{config.name}, {name} plant"
