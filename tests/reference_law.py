@@ -151,7 +151,7 @@ class ReferenceLaw:
         else:
             rate = np.zeros(self.n)
         return ControlStep(tau=tau, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
-                           estimator_rate=rate, X_WE=terms.X_WE)
+                           estimator_rate=rate, p_WE=terms.X_WE.translation())
 
     def _gamma(self, estimator_state: np.ndarray, B: np.ndarray, v: np.ndarray) -> np.ndarray:
         if self.estimator == "momentum":

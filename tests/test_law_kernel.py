@@ -1,8 +1,11 @@
 """The compiled kernel (`control.law_kernel`) computes the same law as the numpy one.
 
 `NullSpaceImpedanceLaw` evaluates the common r = 1 step with the kernel and every other
-step with numpy; `compiled=False` keeps them all in numpy. The kernel changes only the
-order of floating-point operations, so every output must agree to 1e-9 relative:
+step with numpy; `compiled=False` keeps them all in numpy. In a run the kernel takes the
+model's terms from the model's table (`control.rigid_body_kernel`, pinned to the plant by
+test_rigid_body_kernel.py); here it takes the plant's, as the numpy law does, so that the
+kernel changes only the order of floating-point operations and every output must agree to
+1e-9 relative:
 
 (a) along 3 s of the seed benchmark with its collision moved into it (every tick, the
     run's own law with its limits and torque-rate state), for the four estimators;
@@ -57,8 +60,14 @@ def relative_difference(fast, slow) -> float:
 
 
 def worst_difference(law: NullSpaceImpedanceLaw, inputs: list[LawInput]) -> float:
+    """The worst `relative_difference` of the kernel on the plant's terms (the model's table
+    off: test_rigid_body_kernel.py pins the table) against the numpy law."""
     twin = numpy_twin(law)
-    return max(relative_difference(x.evaluate(law), x.evaluate(twin)) for x in inputs)
+    tree, law._tree = law._tree, None
+    try:
+        return max(relative_difference(x.evaluate(law), x.evaluate(twin)) for x in inputs)
+    finally:
+        law._tree = tree
 
 
 @pytest.fixture(scope="module")
@@ -68,17 +77,23 @@ def closed_loop():
     return recording.controller.law, recording.inputs
 
 
-def test_the_run_uses_the_kernel(closed_loop):
+@pytest.mark.parametrize("entry", ["_tree_kernel", "_kernel"])
+def test_the_run_uses_the_kernel(closed_loop, entry):
+    """With the model's table the run's every tick is one call of the kernel on it; on a
+    model without one (`_tree` None), every tick is the kernel on the plant's terms."""
     law, inputs = closed_loop
-    assert law._kernel is not None and law.limits is not None
+    assert law._tree is not None and law.limits is not None
     calls = []
-    kernel = law._kernel
-    law._kernel = lambda *args: calls.append(1) or kernel(*args)
+    kernel, tree = getattr(law, entry), law._tree
+    setattr(law, entry, lambda *args: calls.append(1) or kernel(*args))
+    if entry == "_kernel":
+        law._tree = None
     try:
         for x in inputs[:200]:
             x.evaluate(law)
     finally:
-        law._kernel = kernel
+        setattr(law, entry, kernel)
+        law._tree = tree
     assert np.all(inputs[0].v == 0.0) and len(calls) == 200  # at rest too, none declined
 
 
@@ -114,6 +129,8 @@ def test_kernel_equals_numpy_at_random_states():
         fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, estimator, singularity=SingularityDamping(),
         limits=LIMITS if limited else None) for estimator in ESTIMATORS for limited in (0, 1)}
     twins = {key: numpy_twin(law) for key, law in laws.items()}
+    for law in laws.values():
+        law._tree = None  # the kernel on the plant's terms, as worst_difference
     worst, avoided, damped, limited, unlimited = 0.0, 0, 0, 0, 0
     for i in range(10_000):
         key = (ESTIMATORS[i % 4], (i // 4) % 2)
@@ -136,13 +153,17 @@ def test_kernel_equals_numpy_at_random_states():
     assert worst <= TOLERANCE
 
 
-def test_where_the_kernel_declines_the_numpy_law_runs():
+@pytest.mark.parametrize("table", [True, False])
+def test_where_the_kernel_declines_the_numpy_law_runs(table):
     """Below the damping threshold the numpy law runs: the same numbers exactly, moving or at
-    rest, with the model evaluated once at the difference's points; at rest elsewhere the
-    kernel runs (Ż# = Ḃ = 0), to the tolerance."""
+    rest, with the plant evaluated once at the difference's points (by the numpy step with
+    the model's table, by the kernel's call without); at rest elsewhere the kernel runs
+    (Ż# = Ḃ = 0), to the tolerance."""
     rng = np.random.default_rng(5)
     law = NullSpaceImpedanceLaw(fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, "momentum",
                                 singularity=SingularityDamping(), limits=LIMITS)
+    if not table:
+        law._tree = None
     twin = numpy_twin(law)
     q_stretched = np.array([0.1, 0.3, 0.2, 0.05, 0.1, 0.4, 0.0])  # elbow nearly straight
     J = fixture.DYNAMICS.jacobian(q_stretched)[:6]
@@ -161,7 +182,7 @@ def test_where_the_kernel_declines_the_numpy_law_runs():
         slow = x.evaluate(twin)
         for field in COMPARED:
             np.testing.assert_array_equal(getattr(fast, field), getattr(slow, field))
-    assert len(model_calls) == 1  # moving: the numpy step reused the kernel's model points
+    assert len(model_calls) == 1  # moving: one evaluation at the points
     for _ in range(20):
         x = dataclasses.replace(random_input(rng, "momentum"), v=np.zeros(7))
         assert relative_difference(x.evaluate(law), x.evaluate(twin)) <= TOLERANCE
@@ -171,6 +192,7 @@ def test_a_wrong_kernel_is_caught():
     """The comparison can fail: a kernel given |v|/h for the difference's factor |v|/(2h)."""
     rng = np.random.default_rng(0)
     law = NullSpaceImpedanceLaw(fixture.DYNAMICS, NullSpaceImpedanceGains(), 6, "momentum")
+    law._tree = None
     twin = numpy_twin(law)
     kernel = law._kernel
     law._kernel = lambda *args: kernel(*args[:7], 2.0 * args[7], *args[8:])

@@ -12,6 +12,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
 
+from nsimp_drake.arms.tree_table import tree_table
 from nsimp_drake.control.model_terms import DynamicsTerms, linear_first
 
 
@@ -39,6 +40,41 @@ class ArmDynamics:
         self.n = plant.num_velocities()
         self._context = plant.CreateDefaultContext()
         self._world = plant.world_frame()
+        self._tree: np.ndarray | None | bool = False  # not built yet
+
+    @property
+    def tree(self) -> np.ndarray | None:
+        """The plant's parameters as `control.rigid_body_kernel` evaluates them
+        (`arms.tree_table`), or None for an arm with a moving joint that is not revolute.
+
+        Built on first use and checked against the plant at a few states; raises
+        RuntimeError where a term differs by more than 1e-9 relative (a bug, not an input).
+        """
+        if self._tree is False:
+            table = tree_table(self.plant, self.frame_E, self._context)
+            if table is not None:
+                self._check_tree(table)
+            self._tree = table
+        return self._tree
+
+    def _check_tree(self, table: np.ndarray) -> None:
+        from nsimp_drake.control.rigid_body_kernel import tree_terms
+
+        rng = np.random.default_rng(0)
+        for _ in range(3):
+            q, v = rng.uniform(-1.5, 1.5, self.n), rng.uniform(-1.5, 1.5, self.n)
+            expected = self.terms(q, v)
+            compiled = tree_terms(table, q, v)
+            for name, value, reference in zip(
+                    ("B", "Cv", "g", "J", "Jdot_v", "X_WE"), compiled,
+                    (expected.B, expected.Cv, expected.g, expected.J, expected.Jdot_v,
+                     expected.X_WE.GetAsMatrix34())):
+                scale = max(np.abs(reference).max(), 1.0)
+                if not np.abs(value - reference).max() <= 1e-9 * scale:
+                    raise RuntimeError(
+                        f"the compiled model's {name} differs from the plant's at q = {q}: "
+                        f"{np.abs(value - reference).max():.3g} (a bug in arms.tree_table or "
+                        "control.rigid_body_kernel)")
 
     def _set(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
         self.plant.SetPositions(self._context, q)

@@ -55,7 +55,7 @@ class CartesianImpedanceStep:
     e_t: np.ndarray  # pose error [p_d − p; e_o] [m; rad], (6,)
     e_v: np.ndarray  # velocity error v_d − J q̇ [m/s; rad/s], (6,) (= −ẋ)
     tau_nullspace: np.ndarray  # P (k_n (q_d − q) − d_n q̇) [N m], (n,)
-    X_WE: RigidTransform  # E's pose in the model
+    p_WE: np.ndarray  # E's position in the model [m], (3,)
 
 
 def static_nullspace_projector(J: np.ndarray) -> np.ndarray:
@@ -84,4 +84,4 @@ def cartesian_impedance_torque(terms: DynamicsTerms, q: np.ndarray, v: np.ndarra
     tau_nullspace = static_nullspace_projector(J) @ (gains.k_n * (q_d - q) - gains.d_n * v)
     tau = J.T @ task_wrench + tau_nullspace + terms.Cv + terms.g
     return CartesianImpedanceStep(tau=tau, e_t=e_t, e_v=e_v, tau_nullspace=tau_nullspace,
-                                  X_WE=terms.X_WE)
+                                  p_WE=terms.X_WE.translation())

@@ -20,9 +20,11 @@ all three points of the central difference; above it the law is exactly the unda
 With `limits` (`control.limits`), the joint-limit avoidance joins the posture torque, and the
 command is then damped near the velocity limits, saturated and rate limited.
 
-For r = 1 the arithmetic from the model's terms to the torque before the limits runs
-compiled (`control.law_kernel`), wherever that step is the undamped law with diagonal gains;
-the numpy code here (`_numpy_step`) is the law everywhere else, and the kernel's yardstick.
+For r = 1 the step runs compiled (`control.law_kernel`) wherever it is the undamped law
+with diagonal gains: from the model's own table (`ArmModel.tree`, `control.rigid_body_kernel`)
+to the torque before the limits in one call, or from the model's terms where it has no
+table. The numpy code here (`_numpy_step`), on the model's terms, is the law everywhere
+else, and the kernel's yardstick.
 """
 
 from __future__ import annotations
@@ -87,7 +89,7 @@ class ControlStep:
     e_v: np.ndarray  # task velocity error v_d − v [m/s; rad/s], (m,)
     nu: np.ndarray  # null-space velocity ν = Z# q̇, (r,)
     estimator_rate: np.ndarray  # time derivative of the estimator's state, (n,)
-    X_WE: RigidTransform  # E's pose in the controller's model
+    p_WE: np.ndarray  # E's position in the controller's model [m], (3,)
     sigma: float = np.inf  # σ_min(J B^-1/2), how far the task is from a singularity
     damping_sq: float = 0.0  # λ² of the damped inverse (0 above the threshold)
     tau_unlimited: np.ndarray | None = None  # the law's torque before the limits [N m], (n,)
@@ -161,12 +163,14 @@ class NullSpaceImpedanceLaw:
             singularity.validate()
         self.singularity = singularity
         self.limits = limits
-        self._kernel = None
+        self._kernel = self._tree = None
         if compiled and self.r == 1:
             # Imported here: numba loads in a second, and only a law that runs needs it.
-            from nsimp_drake.control.law_kernel import kernel_constants, r1_law_kernel
-            self._kernel = r1_law_kernel
-            self._kernel_constants = kernel_constants(
+            from nsimp_drake.control import law_kernel
+            self._kernel, self._tree_kernel = (law_kernel.r1_law_kernel,
+                                               law_kernel.r1_law_kernel_on_tree)
+            self._tree = getattr(dynamics, "tree", None)  # None: the model's terms
+            self._kernel_constants = law_kernel.kernel_constants(
                 self.n, self.m, self._diagonal, estimator,
                 0.0 if singularity is None else float(singularity.threshold), limits)
             self._zeros = np.zeros(self.n)
@@ -245,19 +249,22 @@ class NullSpaceImpedanceLaw:
             raise ValueError(f"estimator {self.estimator!r} needs a measured tau_ext")
         K_q = d["K_q"] if K_q is None else np.asarray(K_q, float)
         D_q = d["D_q"] if D_q is None else np.asarray(D_q, float)
-        terms = self.dynamics.terms(q, v)
-        step, model_points = None, None
+        inputs = (q, v, reference, estimator_state, tau_ext_measured, K_q, D_q, tau_previous)
+        step, terms, model_points = None, None, None
         if self._kernel is not None and K_q.ndim == 1 and D_q.ndim == 1:
-            step, model_points = self._compiled_step(q, v, reference, estimator_state,
-                                                     tau_ext_measured, K_q, D_q, tau_previous,
-                                                     terms)
-        if step is None:
-            step = self._numpy_step(q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
-                                    tau_previous, terms, model_points)
+            if self._tree is not None:
+                step = self._tree_step(*inputs)
+            else:
+                terms = self.dynamics.terms(q, v)
+                step, model_points = self._compiled_step(*inputs, terms)
+        if step is None:  # not the kernel's step, or it declined
+            if terms is None:
+                terms = self.dynamics.terms(q, v)
+            step = self._numpy_step(*inputs, terms, model_points)
         return step
 
     def _limited_step(self, tau, rate, gamma, e_t, e_v, nu, sigma, damping_sq, v, tau_previous,
-                      X_WE, activity, may_limit: bool = True) -> ControlStep:
+                      p_WE, activity, may_limit: bool = True) -> ControlStep:
         """The step, with the command after `limit_command` (where `may_limit`) and the
         observer's rate for the torque the arm receives."""
         command = tau
@@ -267,8 +274,17 @@ class NullSpaceImpedanceLaw:
                 # The observer integrates τ + Cᵀ q̇ − g with the torque the arm receives.
                 rate = rate - self._diagonal["K_I"] * (command - tau)
         return ControlStep(tau=command, gamma=gamma, e_t=e_t, e_v=e_v, nu=nu,
-                           estimator_rate=rate, X_WE=X_WE, sigma=sigma, damping_sq=damping_sq,
+                           estimator_rate=rate, p_WE=p_WE, sigma=sigma, damping_sq=damping_sq,
                            tau_unlimited=tau, limit_activity=activity)
+
+    def _tree_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
+                   tau_previous) -> ControlStep | None:
+        """The step from `law_kernel.r1_law_kernel_on_tree`, the model's terms included, or
+        None where the kernel declines."""
+        *result, X_WE = self._tree_kernel(
+            self._tree, self.derivative_step, q, v, *self._kernel_inputs(
+                reference, estimator_state, tau_ext_measured, K_q, D_q, tau_previous))
+        return self._kernel_step(result, v, tau_previous, X_WE[:, 3])
 
     def _compiled_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
                        tau_previous, terms) -> tuple[ControlStep | None, tuple | None]:
@@ -285,24 +301,37 @@ class NullSpaceImpedanceLaw:
             points, factor = difference
             B_points, J_points = self.dynamics.mass_matrices_and_jacobians(points)
             model_points = (B_points, J_points, factor)
-        ok, outputs, nu, sigma, through, may_limit = self._kernel(
-            terms.B, terms.Cv, terms.g, terms.J[:m], terms.Jdot_v[:m], B_points, J_points[:, :m],
-            factor, q, v, reference.X_WEd.GetAsMatrix34(), terms.X_WE.GetAsMatrix34(),
-            reference.V_WEd[:m], reference.A_WEd[:m], reference.q_d,
-            np.asarray(estimator_state, float),
-            self._zeros if tau_ext_measured is None else np.asarray(tau_ext_measured, float),
-            K_q, D_q,
-            self._no_previous if tau_previous is None else np.asarray(tau_previous, float),
-            self._kernel_constants)
+        X_WEd, *inputs = self._kernel_inputs(reference, estimator_state, tau_ext_measured, K_q,
+                                             D_q, tau_previous)
+        result = self._kernel(terms.B, terms.Cv, terms.g, terms.J[:m], terms.Jdot_v[:m],
+                              B_points, J_points[:, :m], factor, q, v, X_WEd,
+                              terms.X_WE.GetAsMatrix34(), *inputs)
+        step = self._kernel_step(result, v, tau_previous, terms.X_WE.translation())
+        return step, None if step is not None else model_points
+
+    def _kernel_inputs(self, reference, estimator_state, tau_ext_measured, K_q, D_q,
+                       tau_previous) -> tuple:
+        """The kernels' arguments after the model's: X_WEd [R | p], v_d, a_d, q_d, the
+        estimator state, τ_ext, K_q, D_q, the last command and the constants."""
+        m = self.m
+        return (reference.X_WEd.GetAsMatrix34(), reference.V_WEd[:m], reference.A_WEd[:m],
+                reference.q_d, np.asarray(estimator_state, float),
+                self._zeros if tau_ext_measured is None else np.asarray(tau_ext_measured, float),
+                K_q, D_q,
+                self._no_previous if tau_previous is None else np.asarray(tau_previous, float),
+                self._kernel_constants)
+
+    def _kernel_step(self, result, v, tau_previous, p_WE) -> ControlStep | None:
+        """The step from a kernel's (ok, outputs, ν, σ, through, may_limit), None if not ok."""
+        ok, outputs, nu, sigma, through, may_limit = result
         if not ok:
-            return None, model_points
-        n = self.n
-        tau, rate, gamma = outputs[:n], outputs[n:2 * n], outputs[2 * n:3 * n]
+            return None
+        n, m = self.n, self.m
         activity = np.zeros(len(LIMIT_NAMES))
         activity[2] = through
-        return self._limited_step(tau, rate, gamma, outputs[3 * n:3 * n + m], outputs[3 * n + m:],
-                                  np.array([nu]), float(sigma), 0.0, v, tau_previous, terms.X_WE,
-                                  activity, may_limit), None
+        return self._limited_step(outputs[:n], outputs[n:2 * n], outputs[2 * n:3 * n],
+                                  outputs[3 * n:3 * n + m], outputs[3 * n + m:], np.array([nu]),
+                                  float(sigma), 0.0, v, tau_previous, p_WE, activity, may_limit)
 
     def _numpy_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
                     tau_previous, terms, model_points: tuple | None = None) -> ControlStep:
@@ -361,7 +390,7 @@ class NullSpaceImpedanceLaw:
                        else np.linalg.solve(Lambda_nu, through))
             activity[2] = np.max(np.abs(B.dot(Z.dot(through))))
         return self._limited_step(tau, rate, gamma, e_t, e_v, nu, sigma, damping_sq, v,
-                                  tau_previous, terms.X_WE, activity)
+                                  tau_previous, terms.X_WE.translation(), activity)
 
     def _gamma(self, estimator_state: np.ndarray, B: np.ndarray, v: np.ndarray) -> np.ndarray:
         if self.estimator == "momentum":

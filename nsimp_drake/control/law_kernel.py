@@ -27,6 +27,7 @@ import numpy as np
 from numba import float64, njit, types
 
 from nsimp_drake.control.limits import ControllerLimits
+from nsimp_drake.control.rigid_body_kernel import tree_mass_matrix_and_jacobian, tree_terms
 
 _VECTOR, _MATRIX, _STACK = (types.Array(float64, dimensions, "A", readonly=True)
                             for dimensions in (1, 2, 3))
@@ -35,8 +36,9 @@ _VECTOR, _MATRIX, _STACK = (types.Array(float64, dimensions, "A", readonly=True)
 # one compilation covers every call.
 _SIGNATURE = (_MATRIX, _VECTOR, _VECTOR, _MATRIX, _VECTOR, _STACK, _STACK, float64,
               _VECTOR, _VECTOR, _MATRIX, _MATRIX, *[_VECTOR] * 8, _MATRIX)
+_TREE_SIGNATURE = (_MATRIX, float64, _VECTOR, _VECTOR, _MATRIX, *[_VECTOR] * 8, _MATRIX)
 
-__all__ = ["ESTIMATOR_CODES", "kernel_constants", "r1_law_kernel"]
+__all__ = ["ESTIMATOR_CODES", "kernel_constants", "r1_law_kernel", "r1_law_kernel_on_tree"]
 
 ESTIMATOR_CODES = {"momentum": 0, "measured": 1, "literal": 2, "off": 3}
 """The kernel's integer for each estimator of `control.law.ESTIMATORS`."""
@@ -249,9 +251,9 @@ def kernel_constants(n: int, m: int, diagonal: dict[str, np.ndarray], estimator:
     return constants
 
 
-@njit(_SIGNATURE, cache=True)
-def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, v_d, a_d,
-                  q_d, estimator_state, tau_ext, K_q, D_q, tau_previous, constants):
+@njit(cache=True)
+def _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, v_d, a_d,
+            q_d, estimator_state, tau_ext, K_q, D_q, tau_previous, constants):
     """One tick of `NullSpaceImpedanceLaw.evaluate` for r = 1 (module docstring).
 
     Arguments, in the law's units: the model terms at (q, v) (B, C q̇, g, J (m, n) and J̇ q̇
@@ -340,3 +342,41 @@ def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, 
     outputs[:n], outputs[n:2 * n], outputs[2 * n:3 * n] = tau, rate, gamma
     outputs[3 * n:3 * n + m], outputs[3 * n + m:] = e_t, e_v
     return True, outputs, nu, sigma, through, may_limit
+
+
+@njit(_SIGNATURE, cache=True)
+def r1_law_kernel(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, v_d, a_d,
+                  q_d, estimator_state, tau_ext, K_q, D_q, tau_previous, constants):
+    """One tick of the law from the model's terms (`_r1_law`)."""
+    return _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, v_d, a_d,
+                   q_d, estimator_state, tau_ext, K_q, D_q, tau_previous, constants)
+
+
+@njit(_TREE_SIGNATURE, cache=True)
+def r1_law_kernel_on_tree(table, derivative_step, q, v, X_WEd, v_d, a_d, q_d, estimator_state,
+                          tau_ext, K_q, D_q, tau_previous, constants):
+    """One tick of the law with the model's terms from `rigid_body_kernel` on `table`.
+
+    The model's terms at (q, v) and B and J at the central difference's points
+    q ± h v/|v| (h = `derivative_step` [rad]; both q at rest, as in the numpy law) come
+    from the table in the same call. The other arguments and the returns are `_r1_law`'s,
+    followed by the model's X_WE as [R | p] (3, 4) [m].
+    """
+    n, m = q.size, v_d.size
+    B, Cv, g, J, Jdot_v, X_WE = tree_terms(table, q, v)
+    B_points, J_points = np.empty((2, n, n)), np.empty((2, m, n))
+    speed = np.sqrt(_dot(v, v))
+    factor = 0.0
+    if speed == 0.0:
+        B_points[0], B_points[1] = B, B
+        J_points[0], J_points[1] = J[:m], J[:m]
+    else:
+        offset = derivative_step * (v / speed)
+        factor = speed / (2.0 * derivative_step)
+        for side, sign in enumerate((1.0, -1.0)):
+            B_side, J_side, _ = tree_mass_matrix_and_jacobian(table, q + sign * offset)
+            B_points[side], J_points[side] = B_side, J_side[:m]
+    ok, outputs, nu, sigma, through, may_limit = _r1_law(
+        B, Cv, g, J[:m], Jdot_v[:m], B_points, J_points, factor, q, v, X_WEd, X_WE, v_d, a_d,
+        q_d, estimator_state, tau_ext, K_q, D_q, tau_previous, constants)
+    return ok, outputs, nu, sigma, through, may_limit, X_WE

@@ -50,6 +50,9 @@ class ArmModel(Protocol):
     """The model of an n-joint arm that the control laws evaluate (SI units, linear first)."""
 
     n: int
+    # Optional: the model as a table of `control.rigid_body_kernel`, or None; the law's
+    # kernel then evaluates the model itself (a model without it is read through `terms`).
+    tree: np.ndarray | None
 
     def terms(self, q: np.ndarray, v: np.ndarray) -> DynamicsTerms:
         """Every term at (q [rad], v [rad/s])."""

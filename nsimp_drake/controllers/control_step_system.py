@@ -26,7 +26,7 @@ class ControlStepSystem(LeafSystem):
 
     Subclasses call `_declare_step(calc, tickets)` once their own ports and state are
     declared, then `_declare_step_outputs({port name: size})`; the step must have those
-    fields and an `X_WE` (its pose of E, for the `p_WE` output [m]).
+    fields and a `p_WE` (E's position in the model, for the `p_WE` output [m]).
 
     Ports declared here: `estimated_state` [q; q̇] (2n) [rad, rad/s]; `X_WE_desired` an
     abstract RigidTransform; `V_WE_desired` Drake-ordered [ω; v] in W (6) [rad/s; m/s];
@@ -65,7 +65,7 @@ class ControlStepSystem(LeafSystem):
             self.DeclareVectorOutputPort(name, size, self._make_output_calc(name),
                                          prerequisites_of_calc=prerequisites)
         self.DeclareVectorOutputPort(
-            "p_WE", 3, lambda context, out: out.SetFromVector(self._step(context).X_WE.translation()),
+            "p_WE", 3, lambda context, out: out.SetFromVector(self._step(context).p_WE),
             prerequisites_of_calc=prerequisites,
         )
 
