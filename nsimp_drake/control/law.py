@@ -69,7 +69,8 @@ ESTIMATORS = ("momentum", "measured", "off", "literal")
 ESTIMATORS_NEEDING_TAU_EXT = ("measured", "literal")
 
 
-@dataclass(frozen=True)
+# Made every tick, as is ControlStep: slotted, not frozen (a frozen __init__ costs 1 µs more).
+@dataclass(slots=True)
 class TaskReference:
     """The desired motion: E's pose, its velocity and acceleration (linear first), and q_d."""
 
@@ -79,7 +80,7 @@ class TaskReference:
     q_d: np.ndarray  # preferred posture [rad], (n,)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ControlStep:
     """Everything one evaluation of the law produces (task vectors linear first)."""
 
@@ -279,8 +280,7 @@ class NullSpaceImpedanceLaw:
 
     def _tree_step(self, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
                    tau_previous) -> ControlStep | None:
-        """The step from `law_kernel.r1_law_kernel_on_tree`, the model's terms included, or
-        None where the kernel declines."""
+        """The step of `law_kernel.r1_law_kernel_on_tree` (the model's terms too), or None."""
         *result, X_WE = self._tree_kernel(
             self._tree, self.derivative_step, q, v, *self._kernel_inputs(
                 reference, estimator_state, tau_ext_measured, K_q, D_q, tau_previous))
