@@ -120,3 +120,30 @@ def test_an_arm_with_a_prismatic_joint_has_no_table_and_the_law_reads_the_plant(
     twin = NullSpaceImpedanceLaw(dynamics, NullSpaceImpedanceGains(), 3, compiled=False)
     expected = twin.evaluate(q, v, reference, twin.initial_estimator_state(q, v))
     np.testing.assert_allclose(step.tau, expected.tau, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["panda with payload", "prismatic"])
+def test_the_compiled_terms_and_position_are_the_plants(name):
+    """What the torque sensor and the safety monitor read at every step: compiled where the
+    arm has a table, the plant's own numbers where it has none."""
+    if name == "prismatic":
+        plant = MultibodyPlant(0.0)
+        body = plant.AddRigidBody("slider", SpatialInertia.SolidBoxWithMass(1.0, 0.1, 0.2, 0.3))
+        plant.AddJoint(PrismaticJoint("joint", plant.world_frame(), body.body_frame(),
+                                      np.array([0.0, 0.0, 1.0])))
+        plant.Finalize()
+        dynamics = ArmDynamics(plant, body.body_frame())
+        assert dynamics.tree is None
+    else:
+        dynamics = ArmDynamics(*PLANTS[name]())
+        assert dynamics.tree is not None
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, v = rng.uniform(-1.0, 1.0, dynamics.n), rng.uniform(-1.0, 1.0, dynamics.n)
+        plant = dynamics.terms(q, v)
+        expected = (plant.B, plant.Cv, plant.g, plant.J, plant.Jdot_v, plant.X_WE.GetAsMatrix34())
+        for value, reference in zip(dynamics.compiled_terms(q, v), expected):
+            np.testing.assert_allclose(value, reference, rtol=0.0,
+                                       atol=TOLERANCE * np.abs(reference).max())
+        np.testing.assert_allclose(dynamics.compiled_position(q), plant.X_WE.translation(),
+                                   rtol=0.0, atol=TOLERANCE)

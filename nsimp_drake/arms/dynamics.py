@@ -53,18 +53,35 @@ class ArmDynamics:
         if self._tree is False:
             table = tree_table(self.plant, self.frame_E, self._context)
             if table is not None:
+                # Imported here: numba loads in a second, and only a compiled model needs it.
+                from nsimp_drake.control import rigid_body_kernel
+                self._compiled = rigid_body_kernel
                 self._check_tree(table)
             self._tree = table
         return self._tree
 
-    def _check_tree(self, table: np.ndarray) -> None:
-        from nsimp_drake.control.rigid_body_kernel import tree_terms
+    def compiled_terms(self, q: np.ndarray, v: np.ndarray) -> tuple:
+        """(B, C q̇, g, J, J̇ q̇, X_WE as [R | p] (3, 4) [m]) at (q [rad], v [rad/s]), as in
+        `terms` (linear first): from the compiled model (`tree`), the same numbers to
+        rounding, in a few µs; from the plant for an arm without a table."""
+        if self.tree is not None:
+            return self._compiled.tree_terms(self._tree, q, v)
+        terms = self.terms(q, v)
+        return (terms.B, terms.Cv, terms.g, terms.J, terms.Jdot_v,
+                terms.X_WE.GetAsMatrix34())
 
+    def compiled_position(self, q: np.ndarray) -> np.ndarray:
+        """p_WE(q) [m], as `pose(q).translation()`: from the compiled model where there is one."""
+        if self.tree is not None:
+            return self._compiled.tree_position_of_E(self._tree, q)
+        return self.pose(q).translation()
+
+    def _check_tree(self, table: np.ndarray) -> None:
         rng = np.random.default_rng(0)
         for _ in range(3):
             q, v = rng.uniform(-1.5, 1.5, self.n), rng.uniform(-1.5, 1.5, self.n)
             expected = self.terms(q, v)
-            compiled = tree_terms(table, q, v)
+            compiled = self._compiled.tree_terms(table, q, v)
             for name, value, reference in zip(
                     ("B", "Cv", "g", "J", "Jdot_v", "X_WE"), compiled,
                     (expected.B, expected.Cv, expected.g, expected.J, expected.Jdot_v,

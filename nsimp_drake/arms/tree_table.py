@@ -14,14 +14,15 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, Frame
 
-from nsimp_drake.control.rigid_body_kernel import TABLE_COLUMNS
-
 __all__ = ["tree_table"]
 
 
 def tree_table(plant: MultibodyPlant, frame_E: Frame, context) -> np.ndarray | None:
     """The table `control.rigid_body_kernel` evaluates for `plant` and E (in `context`), or
     None where the arm has a moving joint that is not revolute (module docstring)."""
+    # Imported here: it imports numba, which only a compiled model needs.
+    from nsimp_drake.control.rigid_body_kernel import TABLE_COLUMNS
+
     joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
     if any(joint.type_name() not in ("revolute", "weld") for joint in joints):
         return None

@@ -42,7 +42,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["TABLE_COLUMNS", "tree_mass_matrix_and_jacobian", "tree_terms"]
+__all__ = ["TABLE_COLUMNS", "tree_mass_matrix_and_jacobian", "tree_position_of_E", "tree_terms"]
 
 TABLE_COLUMNS = 31
 
@@ -228,6 +228,22 @@ def tree_terms(table, q, v):
                                  np.empty(6), np.empty((3, 4)))
     _fill_terms(table, q, v, True, B, Cv, g, J, Jdot_v, X_WE)
     return B, Cv, g, J, Jdot_v, X_WE
+
+
+@njit(cache=True)
+def tree_position_of_E(table, q):
+    """p_WE (3,) [m] at q [rad]."""
+    count = table.shape[0] - 1
+    R, I = np.empty((count, 3, 3)), np.empty((count, 3, 3))
+    x, z, c = np.empty((count, 3)), np.empty((count, 3)), np.empty((count, 3))
+    _kinematics(table, q, R, x, z, c, I)
+    last = table[count]
+    body_E = int(last[0])
+    p_WE = np.empty(3)
+    for i in range(3):
+        p_WE[i] = (x[body_E, i] + R[body_E, i, 0] * last[10] + R[body_E, i, 1] * last[11]
+                   + R[body_E, i, 2] * last[12])
+    return p_WE
 
 
 @njit(cache=True)

@@ -23,9 +23,10 @@ class NullSpaceImpedanceController(ControlStepSystem):
     The controller owns its model (inside `law`), which may differ from the simulated
     plant. Its estimator state advances once per `period_s`; the torque is computed
     from the current inputs and that state, so with a plant stepping at the same
-    period it acts with no added delay. A second discrete state holds the last command,
-    for the law's torque-rate limit; it is NaN until the first update, so the first
-    command is not rate limited (the arm starts from rest holding itself up).
+    period it acts with no added delay. The same discrete state (one vector [s; τ_prev],
+    2n, one read and one write per tick) holds the last command, for the law's torque-rate
+    limit; it is NaN until the first update, so the first command is not rate limited (the
+    arm starts from rest holding itself up). `set_state` sets both.
 
     .. pydrake_system::
 
@@ -70,9 +71,9 @@ class NullSpaceImpedanceController(ControlStepSystem):
         # change them in a running simulation (e.g. from Meshcat sliders).
         self._K_q_index = self.DeclareNumericParameter(BasicVector(np.diag(law.gains.K_q)))
         self._D_q_index = self.DeclareNumericParameter(BasicVector(np.diag(law.gains.D_q)))
-        self._estimator_state = self.DeclareDiscreteState(n)
-        # NaN until the first update: the first command is not rate limited.
-        self._previous_tau = self.DeclareDiscreteState(np.full(n, np.nan))
+        # [s; τ_prev], τ_prev NaN until the first update: the first command is not rate limited.
+        self._state_index = self.DeclareDiscreteState(
+            np.concatenate((np.zeros(n), np.full(n, np.nan))))
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._UpdateEstimator)
         self.DeclareInitializationDiscreteUpdateEvent(self._InitializeEstimator)
 
@@ -99,9 +100,10 @@ class NullSpaceImpedanceController(ControlStepSystem):
                     f"estimator {self.law.estimator!r} needs the tau_external_measured input port connected"
                 )
             tau_ext = self._tau_ext_port.Eval(context)
-        tau_previous = context.get_discrete_state(self._previous_tau).value()
+        state = context.get_discrete_state(self._state_index).value()
+        tau_previous = state[self.n:]
         return self.law.evaluate(
-            q, v, reference, context.get_discrete_state(self._estimator_state).value(), tau_ext,
+            q, v, reference, state[: self.n], tau_ext,
             K_q=context.get_numeric_parameter(self._K_q_index).value(),
             D_q=context.get_numeric_parameter(self._D_q_index).value(),
             # NaN until the first update (x · 0 is 0 only when every entry is finite).
@@ -119,14 +121,20 @@ class NullSpaceImpedanceController(ControlStepSystem):
         context.get_mutable_numeric_parameter(self._K_q_index).SetFromVector(K_q)
         context.get_mutable_numeric_parameter(self._D_q_index).SetFromVector(D_q)
 
+    def set_state(self, context, estimator_state: np.ndarray,
+                  tau_previous: np.ndarray | None = None) -> None:
+        """Sets the estimator's state s (n) and the last command [N m] (n; None: none yet,
+        so that the next command is not rate limited) in this system's `context`."""
+        previous = np.full(self.n, np.nan) if tau_previous is None else tau_previous
+        context.SetDiscreteState(self._state_index, np.concatenate((estimator_state, previous)))
+
     def _UpdateEstimator(self, context, discrete_state) -> None:
         step = self._step(context)
-        s = context.get_discrete_state(self._estimator_state).value()
-        discrete_state.get_mutable_vector(self._estimator_state).SetFromVector(
-            s + self.period_s * step.estimator_rate)
-        discrete_state.get_mutable_vector(self._previous_tau).SetFromVector(step.tau)
+        s = context.get_discrete_state(self._state_index).value()[: self.n]
+        discrete_state.get_mutable_vector(self._state_index).SetFromVector(
+            np.concatenate((s + self.period_s * step.estimator_rate, step.tau)))
 
     def _InitializeEstimator(self, context, discrete_state) -> None:
         q, v = self._joint_state(context)
-        discrete_state.get_mutable_vector(self._estimator_state).SetFromVector(
-            self.law.initial_estimator_state(q, v))
+        discrete_state.get_mutable_vector(self._state_index).SetFromVector(np.concatenate(
+            (self.law.initial_estimator_state(q, v), np.full(self.n, np.nan))))

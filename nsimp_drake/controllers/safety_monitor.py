@@ -75,7 +75,7 @@ class SafetyMonitor(LeafSystem):
                    else None)
         error = np.inf
         if q.dot(self._zeros) == 0.0:  # every entry finite (NaN or ±inf give NaN)
-            offset = self._X_port.Eval(context).translation() - self._dynamics.pose(q).translation()
+            offset = self._X_port.Eval(context).translation() - self._dynamics.compiled_position(q)
             error = math.sqrt(offset.dot(offset))  # = np.linalg.norm, with less overhead
         trip = first_trip(q, v, tau, tau_ext, error, self._bounds)
         if trip is None:

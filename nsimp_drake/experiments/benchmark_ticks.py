@@ -98,13 +98,7 @@ def _fix_controller_inputs(controller, context, x: LawInput) -> None:
     ports("q_desired").FixValue(context, x.reference.q_d)
     if x.tau_ext_measured is not None:
         ports("tau_external_measured").FixValue(context, x.tau_ext_measured)
-    _set_controller_state(context, x)
-
-
-def _set_controller_state(context, x: LawInput) -> None:
-    context.SetDiscreteState(0, x.estimator_state)
-    if x.tau_previous is not None:
-        context.SetDiscreteState(1, x.tau_previous)
+    controller.set_state(context, x.estimator_state, x.tau_previous)
 
 
 def _step_timer(system, context, outputs, prepare, inputs) -> Timer:
@@ -154,7 +148,7 @@ def _leaf_with_sources_timer(recording: Recording) -> Timer:
         state.FixValue(context, np.concatenate((x.q, x.v)))
         if x.tau_ext_measured is not None:
             tau_ext.FixValue(context, x.tau_ext_measured)
-        _set_controller_state(controller_context, x)
+        controller.set_state(controller_context, x.estimator_state, x.tau_previous)
 
     outputs = [diagram.GetOutputPort(name) for name in ("tau", *_LOGGED)]
     return _step_timer(diagram, context, outputs, prepare, recording.inputs)

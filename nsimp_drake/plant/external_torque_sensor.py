@@ -16,8 +16,8 @@ def lumped_external_torque(model: ArmDynamics, q: np.ndarray, v: np.ndarray, v_n
     errors, friction. (Drake's discrete plant takes exactly such a step, so with a perfect
     model this is the true external torque.)
     """
-    terms = model.terms(q, v)
-    return tau - terms.B @ (v_next - v) / period_s - terms.Cv - terms.g
+    B, Cv, g, *_ = model.compiled_terms(q, v)
+    return tau - B @ (v_next - v) / period_s - Cv - g
 
 
 class ExternalTorqueSensor(LeafSystem):
