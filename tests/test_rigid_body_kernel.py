@@ -147,3 +147,14 @@ def test_the_compiled_terms_and_position_are_the_plants(name):
                                        atol=TOLERANCE * np.abs(reference).max())
         np.testing.assert_allclose(dynamics.compiled_position(q), plant.X_WE.translation(),
                                    rtol=0.0, atol=TOLERANCE)
+
+
+def test_the_compiled_batch_is_the_plants():
+    """What `collect_log` reads for every logged sample."""
+    dynamics = ArmDynamics(*PLANTS["iiwa14 with payload"]())
+    points = np.random.default_rng(4).uniform(-2.0, 2.0, (50, dynamics.n))
+    compiled = dynamics.compiled_mass_matrices_jacobians_and_poses(points)
+    expected = (*dynamics.mass_matrices_and_jacobians(points), *dynamics.poses_in_world(points))
+    for value, reference in zip(compiled, expected):
+        np.testing.assert_allclose(value, reference, rtol=0.0,
+                                   atol=TOLERANCE * np.abs(reference).max())

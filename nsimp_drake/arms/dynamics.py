@@ -76,6 +76,16 @@ class ArmDynamics:
             return self._compiled.tree_position_of_E(self._tree, q)
         return self.pose(q).translation()
 
+    def compiled_mass_matrices_jacobians_and_poses(self, points: np.ndarray) -> tuple:
+        """(B (k, n, n), J (k, 6, n) linear first, p_WE (k, 3) [m], R_WE (k, 3, 3)) at each row
+        of `points` (k, n) [rad], as `mass_matrices_and_jacobians` and `poses_in_world`
+        give them: from the compiled model where there is one."""
+        if self.tree is None:
+            return *self.mass_matrices_and_jacobians(points), *self.poses_in_world(points)
+        B, J, X_WE = self._compiled.tree_mass_matrices_jacobians_and_poses(
+            self._tree, np.ascontiguousarray(points, float))
+        return B, J, X_WE[:, :, 3], X_WE[:, :, :3]
+
     def _check_tree(self, table: np.ndarray) -> None:
         rng = np.random.default_rng(0)
         for _ in range(3):

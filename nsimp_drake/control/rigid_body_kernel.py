@@ -42,7 +42,8 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["TABLE_COLUMNS", "tree_mass_matrix_and_jacobian", "tree_position_of_E", "tree_terms"]
+__all__ = ["TABLE_COLUMNS", "tree_mass_matrices_jacobians_and_poses", "tree_mass_matrix_and_jacobian",
+           "tree_position_of_E", "tree_terms"]
 
 TABLE_COLUMNS = 31
 
@@ -228,6 +229,17 @@ def tree_terms(table, q, v):
                                  np.empty(6), np.empty((3, 4)))
     _fill_terms(table, q, v, True, B, Cv, g, J, Jdot_v, X_WE)
     return B, Cv, g, J, Jdot_v, X_WE
+
+
+@njit(cache=True)
+def tree_mass_matrices_jacobians_and_poses(table, points):
+    """`tree_mass_matrix_and_jacobian` at each row of `points` (k, n) [rad]: B (k, n, n),
+    J (k, 6, n) and X_WE (k, 3, 4)."""
+    k, n = points.shape
+    B, J, X_WE, unused = np.empty((k, n, n)), np.empty((k, 6, n)), np.empty((k, 3, 4)), np.empty(6)
+    for i in range(k):
+        _fill_terms(table, points[i], points[i], False, B[i], unused, unused, J[i], unused, X_WE[i])
+    return B, J, X_WE
 
 
 @njit(cache=True)

@@ -176,9 +176,8 @@ def collect_log(scenario: Scenario, handles: DiagramHandles, diagram, context, w
     # In chunks, so that the batched null-space basis stays a few MB whatever the duration.
     for start in range(0, count, _LOG_CHUNK):
         chunk = slice(start, start + _LOG_CHUNK)
-        p_WE[chunk], R_WE = dynamics.poses_in_world(q[chunk])
+        B, J, p_WE[chunk], R_WE = dynamics.compiled_mass_matrices_jacobians_and_poses(q[chunk])
         quat_WE[chunk] = quaternions(R_WE)
-        B, J = dynamics.mass_matrices_and_jacobians(q[chunk])
         J = J[:, :m]
         error = desired.p_WE[chunk] - p_WE[chunk]
         if m == 6:
