@@ -20,8 +20,11 @@ before the clock starts. The kinds:
   controller (its reference `TrajectorySource`, the split, Drake's controller and the
   discrete integral) at the recorded time: `tau` and the integral's update.
   Like-for-like with `leaf_with_sources` (both include their reference's source);
-- `floor`: the bare MultibodyPlant calls the law makes, with no arithmetic of ours:
-  B, C q̇, g, J, J̇ q̇, X_WE at q; B and J at q ± h v̂; 2r bias terms when r > 1;
+- `floor`: the bare MultibodyPlant calls that give the law's model terms, with no
+  arithmetic of ours: B, C q̇, g, J, J̇ q̇, X_WE at q; B and J at q ± h v̂; 2r bias terms
+  when r > 1. The law's compiled step evaluates these terms itself, from the plant's
+  table (`control.rigid_body_kernel`); the numpy law (r > 1, near singularities) calls
+  the plant;
 - `inverse_dynamics_floor`: the bare calls inside Drake's controller: set the state,
   the force elements' contribution (gravity), CalcInverseDynamics.
 
