@@ -46,7 +46,10 @@ from nsimp_drake.controllers.joint_pid_controller import (
     make_joint_pid_controller,
     make_joint_pid_diagram,
 )
-from nsimp_drake.controllers.joint_reference import make_joint_reference
+from nsimp_drake.controllers.joint_reference import (
+    differential_ik_velocity,
+    make_joint_reference,
+)
 from nsimp_drake.experiments.pid_tuning import (
     pole_placement_gains,
     sampled_loop_spectral_radius,
@@ -171,6 +174,29 @@ def test_joint_reference_is_accurate_and_consistent(model, trajectory, reference
     assert np.max(np.abs(reference.q_ddot.value(t))) > 0.01  # the reference really moves
     source = reference.state_and_acceleration_source()
     assert source.get_output_port().size() == 3 * N
+
+
+@pytest.mark.parametrize("task_dimension", [6, 3])
+def test_the_compiled_differential_ik_is_the_numpy_one(model, trajectory, task_dimension):
+    """`control.differential_ik_kernel` on the model's table against the numpy formula on
+    the plant: the same rate to 1e-11 relative at random states and times (a lost λ², a
+    transposed projector or a sign moves it by far more), and the same reference."""
+    dynamics, config = model[1], JointReferenceConfig()
+    rng = np.random.default_rng(8)
+    worst = 0.0
+    for _ in range(200):
+        q = Q0 + rng.normal(0.0, 0.3, Q0.size)
+        t = rng.uniform(0.0, trajectory.end_time())
+        args = (dynamics, trajectory, t, q, Q0 + rng.normal(0.0, 0.3, Q0.size), config,
+                task_dimension)
+        fast, slow = differential_ik_velocity(*args), differential_ik_velocity(*args,
+                                                                              compiled=False)
+        worst = max(worst, np.abs(fast - slow).max() / np.abs(slow).max())
+    assert worst <= 1e-11, worst
+    wrong = differential_ik_velocity(dynamics, trajectory, 1.0, Q0 + 0.1, Q0, dataclasses.replace(
+        config, posture_gain=2.0 * config.posture_gain), task_dimension)
+    assert np.abs(wrong - differential_ik_velocity(dynamics, trajectory, 1.0, Q0 + 0.1, Q0,
+                                                   config, task_dimension)).max() > 1e-3
 
 
 def test_joint_reference_posture_term_moves_only_in_the_null_space(model):

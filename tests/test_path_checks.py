@@ -8,6 +8,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -32,7 +34,10 @@ def test_a_path_to_a_singularity_is_refused_with_its_time_pose_and_margin(diagra
     assert "checks.singularity_margin" in text and ">= 0.1" in text
     assert "got σ_min = 0.09884 at t = 2.290 s" in text
     assert "p_WE = [0.6539, 0.1812, 0.9965] m" in text
-    assert "σ_min falls to 4.07e-07 at t = 5.500 s" in text
+    # At the singular point itself σ_min is the damped IK's rounding: 4.07e-07 from numpy on
+    # the plant, 4.11e-07 from the compiled IK. Both say the path reaches the singularity.
+    lowest = re.search(r"σ_min falls to (\S+) at t = 5\.500 s\)", text)
+    assert lowest is not None and float(lowest.group(1)) < 1e-6, text
 
 
 def test_the_singularity_margin_check_reads_the_sampled_path(diagrams_dir):

@@ -93,10 +93,24 @@ class JointReference:
 
 def differential_ik_velocity(dynamics: ArmDynamics, trajectory, t: float, q: np.ndarray,
                              q_d: np.ndarray, config: JointReferenceConfig,
-                             task_dimension: int = 6) -> np.ndarray:
+                             task_dimension: int = 6, desired=None,
+                             compiled: bool = True) -> np.ndarray:
     """q̇ = J⁺_λ (V_d + k_task e_t) + N k_posture (q_d − q) at (t [s], q [rad]) [rad/s], on
-    the first `task_dimension` rows (6 the pose, 3 the position only)."""
-    desired = trajectory.sample(t)
+    the first `task_dimension` rows (6 the pose, 3 the position only).
+
+    `desired` is `trajectory.sample(t)` if already sampled. With `compiled` (and an arm with
+    a table, `ArmDynamics.tree`) the formula runs in `control.differential_ik_kernel`;
+    otherwise in numpy on the plant, the same numbers to rounding.
+    """
+    if desired is None:
+        desired = trajectory.sample(t)
+    if compiled and dynamics.tree is not None:
+        # Imported here: numba loads in a second, and only a reference to compute needs it.
+        from nsimp_drake.control.differential_ik_kernel import differential_ik_rate
+        return differential_ik_rate(
+            dynamics.tree, q, q_d, desired.p_WE, desired.R_WE.matrix(),
+            linear_first(desired.V_WE), config.task_feedback_gain, config.posture_gain,
+            config.damping, task_dimension)
     X_WE = dynamics.pose(q)
     m = task_dimension
     J = dynamics.jacobian(q)[:m]
@@ -147,16 +161,18 @@ def make_joint_reference(trajectory, dynamics: ArmDynamics, q0, q_d,
     q_knots = np.empty((steps + 1, n))
     v_knots = np.empty((steps + 1, n))
 
-    def f(t: float, q: np.ndarray) -> np.ndarray:
-        return differential_ik_velocity(dynamics, trajectory, t, q, q_d, config, task_dimension)
+    def f(t: float, q: np.ndarray, desired=None) -> np.ndarray:
+        return differential_ik_velocity(dynamics, trajectory, t, q, q_d, config, task_dimension,
+                                        desired)
 
     q = q0.copy()
     k1 = f(0.0, q)
     for k in range(steps):
         t, h = times[k], times[k + 1] - times[k]
         q_knots[k], v_knots[k] = q, k1
-        k2 = f(t + 0.5 * h, q + 0.5 * h * k1)
-        k3 = f(t + 0.5 * h, q + 0.5 * h * k2)
+        middle = trajectory.sample(t + 0.5 * h)  # k2 and k3 are both at t + h/2
+        k2 = f(t + 0.5 * h, q + 0.5 * h * k1, middle)
+        k3 = f(t + 0.5 * h, q + 0.5 * h * k2, middle)
         k4 = f(t + h, q + h * k3)
         q = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         k1 = f(times[k + 1], q)
