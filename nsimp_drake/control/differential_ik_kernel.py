@@ -11,27 +11,32 @@ order. tests/test_baselines.py pins it to the numpy formula.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import float64, int64, njit, types
 
 from nsimp_drake.control.law_kernel import _orientation_error
-from nsimp_drake.control.rigid_body_kernel import tree_mass_matrix_and_jacobian
+from nsimp_drake.control.rigid_body_kernel import mass_matrix_and_jacobian_at
 
 __all__ = ["differential_ik_rate"]
 
+# One signature (arrays of any layout, read-only or not), as in `rigid_body_kernel`.
+_VECTOR, _MATRIX = (types.Array(float64, dimensions, "A", readonly=True) for dimensions in (1, 2))
 
-@njit(cache=True)
+
+@njit((_MATRIX, _VECTOR, _VECTOR, _VECTOR, _MATRIX, _VECTOR, float64, float64, float64, int64),
+      cache=True)
 def differential_ik_rate(table, q, q_d, p_d, R_d, V_d, task_gain, posture_gain, damping, m):
     """q̇ [rad/s] at q [rad] toward the desired position p_d [m], rotation R_d (3, 3) and
     velocity V_d (linear first, 6) [m/s; rad/s], on the first `m` task rows; the gains
     [1/s] and the damping λ of `JointReferenceConfig`, q_d the preferred posture [rad]."""
-    _, J, X_WE = tree_mass_matrix_and_jacobian(table, q)
+    _, J, X_WE = mass_matrix_and_jacobian_at(table, q)
     e_t = np.empty(6)
     e_t[:3] = p_d - X_WE[:, 3]
     e_t[3:] = _orientation_error(R_d, X_WE[:, :3])
     V_command = (V_d + task_gain * e_t)[:m]
     U, S, Vt = np.linalg.svd(np.ascontiguousarray(J[:m]))
-    row_space = Vt[:m]
+    row_space = np.ascontiguousarray(Vt[:m])
+    row_space_T = np.ascontiguousarray(row_space.T)
     # J⁺_λ V = V_m diag(S / (S² + λ²)) Uᵀ V, and N = I − V_m V_mᵀ.
-    scaled = (S / (S * S + damping * damping)) * (U.T @ V_command)
+    scaled = (S / (S * S + damping * damping)) * (np.ascontiguousarray(U.T) @ V_command)
     posture = posture_gain * (q_d - q)
-    return row_space.T @ scaled + posture - row_space.T @ (row_space @ posture)
+    return row_space_T @ scaled + posture - row_space_T @ (row_space @ posture)

@@ -9,7 +9,8 @@ one-dimensional null space (r = n − m = 1), the undamped law (σ_min(J B^-1/2)
 the damping threshold) and diagonal gains; at rest (q̇ = 0) the law passes q as both points
 of the central difference with a factor 0, so that Ż# = Ḃ = 0 as in the numpy law.
 Everything else, and every step where the kernel declines (it returns `ok = False`), is the
-numpy law's.
+numpy law's. `r1_law_kernel` takes the model's terms as arguments; `r1_law_kernel_on_tree`
+evaluates them itself, from the plant's table (`control.rigid_body_kernel`), in the same call.
 
 The formulas are those of `control.law` and `control.nullspace`, term by term, in the
 same order; only the floating-point rounding differs (tests/test_law_kernel.py pins the two
@@ -27,7 +28,7 @@ import numpy as np
 from numba import float64, njit, types
 
 from nsimp_drake.control.limits import ControllerLimits
-from nsimp_drake.control.rigid_body_kernel import tree_mass_matrix_and_jacobian, tree_terms
+from nsimp_drake.control.rigid_body_kernel import mass_matrix_and_jacobian_at, terms_at
 
 _VECTOR, _MATRIX, _STACK = (types.Array(float64, dimensions, "A", readonly=True)
                             for dimensions in (1, 2, 3))
@@ -363,7 +364,7 @@ def r1_law_kernel_on_tree(table, derivative_step, q, v, X_WEd, v_d, a_d, q_d, es
     followed by the model's X_WE as [R | p] (3, 4) [m].
     """
     n, m = q.size, v_d.size
-    B, Cv, g, J, Jdot_v, X_WE = tree_terms(table, q, v)
+    B, Cv, g, J, Jdot_v, X_WE = terms_at(table, q, v)
     B_points, J_points = np.empty((2, n, n)), np.empty((2, m, n))
     speed = np.sqrt(_dot(v, v))
     factor = 0.0
@@ -374,7 +375,7 @@ def r1_law_kernel_on_tree(table, derivative_step, q, v, X_WEd, v_d, a_d, q_d, es
         offset = derivative_step * (v / speed)
         factor = speed / (2.0 * derivative_step)
         for side, sign in enumerate((1.0, -1.0)):
-            B_side, J_side, _ = tree_mass_matrix_and_jacobian(table, q + sign * offset)
+            B_side, J_side, _ = mass_matrix_and_jacobian_at(table, q + sign * offset)
             B_points[side], J_points[side] = B_side, J_side[:m]
     ok, outputs, nu, sigma, through, may_limit = _r1_law(
         B, Cv, g, J[:m], Jdot_v[:m], B_points, J_points, factor, q, v, X_WEd, X_WE, v_d, a_d,

@@ -40,9 +40,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import float64, njit, types
 
-__all__ = ["TABLE_COLUMNS", "tree_mass_matrices_jacobians_and_poses", "tree_mass_matrix_and_jacobian",
+# The entry points called from Python take one signature each, in which every array may have
+# any memory layout and be read-only (a context's values are): one compilation, made when the
+# module is first imported and cached, covers every call, so that no run stops to compile.
+_VECTOR, _MATRIX = (types.Array(float64, dimensions, "A", readonly=True) for dimensions in (1, 2))
+
+__all__ = ["TABLE_COLUMNS", "mass_matrix_and_jacobian_at", "terms_at",
+           "tree_mass_matrices_jacobians_and_poses", "tree_mass_matrix_and_jacobian",
            "tree_position_of_E", "tree_terms"]
 
 TABLE_COLUMNS = 31
@@ -221,9 +227,10 @@ def _fill_terms(table, q, v, with_velocity, B, Cv, g, J, Jdot_v, X_WE):
 
 
 @njit(cache=True)
-def tree_terms(table, q, v):
+def terms_at(table, q, v):
     """(B, C q̇, g, J, J̇ q̇, X_WE) at (q [rad], v = q̇ [rad/s]), as `control.model_terms.
-    DynamicsTerms` holds them (linear first; X_WE as [R | p] (3, 4) [m])."""
+    DynamicsTerms` holds them (linear first; X_WE as [R | p] (3, 4) [m]). For compiled
+    callers, which compile it for their own array types; from Python, `tree_terms`."""
     n = q.size
     B, Cv, g, J, Jdot_v, X_WE = (np.empty((n, n)), np.empty(n), np.empty(n), np.empty((6, n)),
                                  np.empty(6), np.empty((3, 4)))
@@ -231,7 +238,7 @@ def tree_terms(table, q, v):
     return B, Cv, g, J, Jdot_v, X_WE
 
 
-@njit(cache=True)
+@njit((_MATRIX, _MATRIX), cache=True)
 def tree_mass_matrices_jacobians_and_poses(table, points):
     """`tree_mass_matrix_and_jacobian` at each row of `points` (k, n) [rad]: B (k, n, n),
     J (k, 6, n) and X_WE (k, 3, 4)."""
@@ -242,7 +249,7 @@ def tree_mass_matrices_jacobians_and_poses(table, points):
     return B, J, X_WE
 
 
-@njit(cache=True)
+@njit((_MATRIX, _VECTOR), cache=True)
 def tree_position_of_E(table, q):
     """p_WE (3,) [m] at q [rad]."""
     count = table.shape[0] - 1
@@ -259,10 +266,22 @@ def tree_position_of_E(table, q):
 
 
 @njit(cache=True)
-def tree_mass_matrix_and_jacobian(table, q):
-    """(B (n, n) [kg m²], J of E (6, n) linear first, X_WE as [R | p] (3, 4) [m]) at q [rad]."""
+def mass_matrix_and_jacobian_at(table, q):
+    """(B (n, n) [kg m²], J of E (6, n) linear first, X_WE as [R | p] (3, 4) [m]) at q [rad].
+    For compiled callers; from Python, `tree_mass_matrix_and_jacobian`."""
     n = q.size
     B, J, X_WE, unused = np.empty((n, n)), np.empty((6, n)), np.empty((3, 4)), np.empty(6)
     _fill_terms(table, q, q, False, B, unused, unused, J, unused, X_WE)
     return B, J, X_WE
 
+
+@njit((_MATRIX, _VECTOR, _VECTOR), cache=True)
+def tree_terms(table, q, v):
+    """`terms_at`, from Python."""
+    return terms_at(table, q, v)
+
+
+@njit((_MATRIX, _VECTOR), cache=True)
+def tree_mass_matrix_and_jacobian(table, q):
+    """`mass_matrix_and_jacobian_at`, from Python."""
+    return mass_matrix_and_jacobian_at(table, q)
