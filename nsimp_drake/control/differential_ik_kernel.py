@@ -11,15 +11,16 @@ order. tests/test_baselines.py pins it to the numpy formula.
 from __future__ import annotations
 
 import numpy as np
-from numba import float64, int64, njit, types
+from numba import float64, int64, njit
 
 from nsimp_drake.control.law_kernel import _orientation_error
-from nsimp_drake.control.rigid_body_kernel import mass_matrix_and_jacobian_at
+from nsimp_drake.control.rigid_body_kernel import (
+    ANY_MATRIX as _MATRIX,
+    ANY_VECTOR as _VECTOR,
+    mass_matrix_and_jacobian_at,
+)
 
 __all__ = ["differential_ik_rate"]
-
-# One signature (arrays of any layout, read-only or not), as in `rigid_body_kernel`.
-_VECTOR, _MATRIX = (types.Array(float64, dimensions, "A", readonly=True) for dimensions in (1, 2))
 
 
 @njit((_MATRIX, _VECTOR, _VECTOR, _VECTOR, _MATRIX, _VECTOR, float64, float64, float64, int64),

@@ -25,13 +25,17 @@ machine code beside this file (or in NUMBA_CACHE_DIR) for later processes.
 from __future__ import annotations
 
 import numpy as np
-from numba import float64, njit, types
+from numba import float64, njit
 
 from nsimp_drake.control.limits import ControllerLimits
-from nsimp_drake.control.rigid_body_kernel import mass_matrix_and_jacobian_at, terms_at
+from nsimp_drake.control.rigid_body_kernel import (
+    ANY_MATRIX as _MATRIX,
+    ANY_STACK as _STACK,
+    ANY_VECTOR as _VECTOR,
+    mass_matrix_and_jacobian_at,
+    terms_at,
+)
 
-_VECTOR, _MATRIX, _STACK = (types.Array(float64, dimensions, "A", readonly=True)
-                            for dimensions in (1, 2, 3))
 # One signature, in which every array may have any memory layout (Drake returns some
 # column-major, and the law passes slices) and be read-only (a context's values are):
 # one compilation covers every call.

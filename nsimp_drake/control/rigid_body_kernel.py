@@ -45,10 +45,12 @@ from numba import float64, njit, types
 # The entry points called from Python take one signature each, in which every array may have
 # any memory layout and be read-only (a context's values are): one compilation, made when the
 # module is first imported and cached, covers every call, so that no run stops to compile.
-_VECTOR, _MATRIX = (types.Array(float64, dimensions, "A", readonly=True) for dimensions in (1, 2))
+# `law_kernel` and `differential_ik_kernel` use the same array types.
+ANY_VECTOR, ANY_MATRIX, ANY_STACK = (types.Array(float64, dimensions, "A", readonly=True)
+                                     for dimensions in (1, 2, 3))
 
-__all__ = ["TABLE_COLUMNS", "mass_matrix_and_jacobian_at", "terms_at",
-           "tree_mass_matrices_jacobians_and_poses", "tree_mass_matrix_and_jacobian",
+__all__ = ["ANY_MATRIX", "ANY_STACK", "ANY_VECTOR", "TABLE_COLUMNS", "mass_matrix_and_jacobian_at",
+           "terms_at", "tree_mass_matrices_jacobians_and_poses", "tree_mass_matrix_and_jacobian",
            "tree_position_of_E", "tree_terms"]
 
 TABLE_COLUMNS = 31
@@ -62,10 +64,12 @@ def _cross_into(out, a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True)
-def _kinematics(table, q, R, x, z, c, I):
-    """Fills, per body in W: rotation R (count, 3, 3), origin x, joint axis z, centre of
-    mass c (count, 3) and rotational inertia about it I (count, 3, 3)."""
-    count = R.shape[0]
+def _kinematics(table, q):
+    """Per body in W: rotation R (count, 3, 3), origin x, joint axis z, centre of mass c
+    (count, 3) and rotational inertia about it I (count, 3, 3)."""
+    count = table.shape[0] - 1
+    R, I = np.empty((count, 3, 3)), np.empty((count, 3, 3))
+    x, z, c = np.empty((count, 3)), np.empty((count, 3)), np.empty((count, 3))
     for k in range(count):
         row = table[k]
         p = int(row[0])
@@ -106,6 +110,20 @@ def _kinematics(table, q, R, x, z, c, I):
                           + R[k, i, 2] * row[27 + a])
                     total += RI * R[k, j, a]
                 I[k, i, j] = total
+    return R, x, z, c, I
+
+
+@njit(cache=True)
+def _pose_of_E(table, R, x, X_WE):
+    """Fills X_WE [R | p] (3, 4) [m] from the bodies' rotations R and origins x."""
+    last = table[table.shape[0] - 1]
+    body_E = int(last[0])
+    for i in range(3):
+        for j in range(3):
+            X_WE[i, j] = (R[body_E, i, 0] * last[1 + j] + R[body_E, i, 1] * last[4 + j]
+                          + R[body_E, i, 2] * last[7 + j])
+        X_WE[i, 3] = (x[body_E, i] + R[body_E, i, 0] * last[10] + R[body_E, i, 1] * last[11]
+                      + R[body_E, i, 2] * last[12])
 
 
 @njit(cache=True)
@@ -114,17 +132,10 @@ def _fill_terms(table, q, v, with_velocity, B, Cv, g, J, Jdot_v, X_WE):
     (q, v [rad/s]) (module docstring)."""
     count = table.shape[0] - 1
     n = q.size
-    R, I = np.empty((count, 3, 3)), np.empty((count, 3, 3))
-    x, z, c = np.empty((count, 3)), np.empty((count, 3)), np.empty((count, 3))
-    _kinematics(table, q, R, x, z, c, I)
+    R, x, z, c, I = _kinematics(table, q)
+    _pose_of_E(table, R, x, X_WE)
     last = table[count]
     body_E = int(last[0])
-    for i in range(3):
-        for j in range(3):
-            X_WE[i, j] = (R[body_E, i, 0] * last[1 + j] + R[body_E, i, 1] * last[4 + j]
-                          + R[body_E, i, 2] * last[7 + j])
-        X_WE[i, 3] = (x[body_E, i] + R[body_E, i, 0] * last[10] + R[body_E, i, 1] * last[11]
-                      + R[body_E, i, 2] * last[12])
 
     omega, alpha, a = np.zeros((count, 3)), np.zeros((count, 3)), np.zeros((count, 3))
     force, moment = np.zeros(3), np.zeros(3)
@@ -238,7 +249,7 @@ def terms_at(table, q, v):
     return B, Cv, g, J, Jdot_v, X_WE
 
 
-@njit((_MATRIX, _MATRIX), cache=True)
+@njit((ANY_MATRIX, ANY_MATRIX), cache=True)
 def tree_mass_matrices_jacobians_and_poses(table, points):
     """`tree_mass_matrix_and_jacobian` at each row of `points` (k, n) [rad]: B (k, n, n),
     J (k, 6, n) and X_WE (k, 3, 4)."""
@@ -249,20 +260,13 @@ def tree_mass_matrices_jacobians_and_poses(table, points):
     return B, J, X_WE
 
 
-@njit((_MATRIX, _VECTOR), cache=True)
+@njit((ANY_MATRIX, ANY_VECTOR), cache=True)
 def tree_position_of_E(table, q):
     """p_WE (3,) [m] at q [rad]."""
-    count = table.shape[0] - 1
-    R, I = np.empty((count, 3, 3)), np.empty((count, 3, 3))
-    x, z, c = np.empty((count, 3)), np.empty((count, 3)), np.empty((count, 3))
-    _kinematics(table, q, R, x, z, c, I)
-    last = table[count]
-    body_E = int(last[0])
-    p_WE = np.empty(3)
-    for i in range(3):
-        p_WE[i] = (x[body_E, i] + R[body_E, i, 0] * last[10] + R[body_E, i, 1] * last[11]
-                   + R[body_E, i, 2] * last[12])
-    return p_WE
+    R, x, _, _, _ = _kinematics(table, q)
+    X_WE = np.empty((3, 4))
+    _pose_of_E(table, R, x, X_WE)
+    return X_WE[:, 3].copy()
 
 
 @njit(cache=True)
@@ -275,13 +279,13 @@ def mass_matrix_and_jacobian_at(table, q):
     return B, J, X_WE
 
 
-@njit((_MATRIX, _VECTOR, _VECTOR), cache=True)
+@njit((ANY_MATRIX, ANY_VECTOR, ANY_VECTOR), cache=True)
 def tree_terms(table, q, v):
     """`terms_at`, from Python."""
     return terms_at(table, q, v)
 
 
-@njit((_MATRIX, _VECTOR), cache=True)
+@njit((ANY_MATRIX, ANY_VECTOR), cache=True)
 def tree_mass_matrix_and_jacobian(table, q):
     """`mass_matrix_and_jacobian_at`, from Python."""
     return mass_matrix_and_jacobian_at(table, q)
