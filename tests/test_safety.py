@@ -25,6 +25,7 @@ from nsimp_drake.control.safety import (
     SafetyMonitorConfig,
     first_trip,
 )
+from nsimp_drake.control.safety_kernel import clearly_safe
 from nsimp_drake.controllers.safety_monitor import SafetyMonitor
 from nsimp_drake.experiments.metrics import compute_metrics
 from nsimp_drake.experiments.scenario import load_scenario
@@ -175,18 +176,30 @@ def test_the_comparison_table_says_which_runs_tripped(tmp_path, diagrams_dir):
 def test_the_fast_check_never_passes_a_state_beyond_a_bound():
     """`SafetyBounds.clearly_inside`, the one vector comparison of the common case, passes
     only states inside every exact bound, at and around each bound (1e-13 relative), and
-    no NaN; `first_trip` then finds nothing."""
+    no NaN; `first_trip` then finds nothing. The monitor's compiled test
+    (`safety_kernel.clearly_safe`) answers as it does, with the hand's position error on
+    either side of its bound."""
     rng = np.random.default_rng(3)
+    table = DYNAMICS.tree
+    directions = rng.normal(size=(20000, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    radii = rng.choice([0.01, 0.05 * (1 - 1e-9), 0.05 * (1 + 1e-9), 1.0], size=20000)
     bounds = SafetyBounds(LIMITS, 0.05, LIMITS.effort * 0.5)
     middle = (LIMITS.position_lower + LIMITS.position_upper) / 2
     half = (LIMITS.position_upper - LIMITS.position_lower) / 2
     edges = np.vstack((LIMITS.effort, half, LIMITS.velocity, bounds.max_external_torque_Nm))
     passed = 0
-    for _ in range(20000):
+    for k in range(20000):
         scale = rng.choice([0.5, 1.0 - 1e-13, 1.0, 1.0 + 1e-13, 1.5], size=edges.shape,
                            p=[0.92, 0.02, 0.02, 0.02, 0.02])
         tau, offset, v, tau_ext = rng.choice([-1.0, 1.0], size=edges.shape) * scale * edges
         q = middle + offset
+        p_WE_desired = DYNAMICS.pose(q).translation() + radii[k] * directions[k]
+        for measured in (tau_ext, np.zeros(0)):
+            expected = (bounds.clearly_inside(q, v, tau, measured if measured.size else None)
+                        and radii[k] < 0.05)
+            assert clearly_safe(table, *bounds.box, np.concatenate((q, v)), tau, measured,
+                                p_WE_desired, 0.05) == expected
         if bounds.clearly_inside(q, v, tau, tau_ext):
             passed += 1
             assert np.all(np.abs(tau) <= LIMITS.effort) and np.all(np.abs(v) <= LIMITS.velocity)
@@ -197,4 +210,6 @@ def test_the_fast_check_never_passes_a_state_beyond_a_bound():
     assert 1000 < passed < 20000
     nan = np.full(7, np.nan)
     assert not bounds.clearly_inside(nan, np.zeros(7), np.zeros(7), None)
+    assert not clearly_safe(table, *bounds.box, np.concatenate((nan, np.zeros(7))), np.zeros(7),
+                            np.zeros(0), np.zeros(3), 0.05)
     assert first_trip(nan, np.zeros(7), np.zeros(7), None, 0.0, bounds).kind == "nan"

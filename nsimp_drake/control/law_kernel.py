@@ -32,7 +32,7 @@ from nsimp_drake.control.rigid_body_kernel import (
     ANY_MATRIX as _MATRIX,
     ANY_STACK as _STACK,
     ANY_VECTOR as _VECTOR,
-    mass_matrix_and_jacobian_at,
+    fill_terms,
     terms_at,
 )
 
@@ -369,19 +369,21 @@ def r1_law_kernel_on_tree(table, derivative_step, q, v, X_WEd, v_d, a_d, q_d, es
     """
     n, m = q.size, v_d.size
     B, Cv, g, J, Jdot_v, X_WE = terms_at(table, q, v)
-    B_points, J_points = np.empty((2, n, n)), np.empty((2, m, n))
+    B_points, J_points = np.empty((2, n, n)), np.empty((2, 6, n))
     speed = np.sqrt(_dot(v, v))
     factor = 0.0
     if speed == 0.0:
         B_points[0], B_points[1] = B, B
-        J_points[0], J_points[1] = J[:m], J[:m]
+        J_points[0], J_points[1] = J, J
     else:
-        offset = derivative_step * (v / speed)
         factor = speed / (2.0 * derivative_step)
+        point, unused, X_unused = np.empty(n), np.empty(6), np.empty((3, 4))
         for side, sign in enumerate((1.0, -1.0)):
-            B_side, J_side, _ = mass_matrix_and_jacobian_at(table, q + sign * offset)
-            B_points[side], J_points[side] = B_side, J_side[:m]
+            for i in range(n):
+                point[i] = q[i] + sign * (derivative_step * (v[i] / speed))
+            fill_terms(table, point, point, False, B_points[side], unused, unused, J_points[side],
+                       unused, X_unused)
     ok, outputs, nu, sigma, through, may_limit = _r1_law(
-        B, Cv, g, J[:m], Jdot_v[:m], B_points, J_points, factor, q, v, X_WEd, X_WE, v_d, a_d,
+        B, Cv, g, J[:m], Jdot_v[:m], B_points, J_points[:, :m], factor, q, v, X_WEd, X_WE, v_d, a_d,
         q_d, estimator_state, tau_ext, K_q, D_q, tau_previous, constants)
     return ok, outputs, nu, sigma, through, may_limit, X_WE

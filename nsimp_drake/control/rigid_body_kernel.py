@@ -49,7 +49,8 @@ from numba import float64, njit, types
 ANY_VECTOR, ANY_MATRIX, ANY_STACK = (types.Array(float64, dimensions, "A", readonly=True)
                                      for dimensions in (1, 2, 3))
 
-__all__ = ["ANY_MATRIX", "ANY_STACK", "ANY_VECTOR", "TABLE_COLUMNS", "mass_matrix_and_jacobian_at",
+__all__ = ["ANY_MATRIX", "ANY_STACK", "ANY_VECTOR", "TABLE_COLUMNS", "fill_terms", "kinematics",
+           "mass_matrix_and_jacobian_at", "pose_of_E",
            "terms_at", "tree_mass_matrices_jacobians_and_poses", "tree_mass_matrix_and_jacobian",
            "tree_position_of_E", "tree_terms"]
 
@@ -64,12 +65,14 @@ def _cross_into(out, a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True)
-def _kinematics(table, q):
+def kinematics(table, q):
     """Per body in W: rotation R (count, 3, 3), origin x, joint axis z, centre of mass c
     (count, 3) and rotational inertia about it I (count, 3, 3)."""
     count = table.shape[0] - 1
-    R, I = np.empty((count, 3, 3)), np.empty((count, 3, 3))
-    x, z, c = np.empty((count, 3)), np.empty((count, 3)), np.empty((count, 3))
+    # Two allocations, not five: each costs about as much as a body's arithmetic.
+    matrices, vectors = np.empty((2 * count, 3, 3)), np.empty((3 * count, 3))
+    R, I = matrices[:count], matrices[count:]
+    x, z, c = vectors[:count], vectors[count:2 * count], vectors[2 * count:]
     for k in range(count):
         row = table[k]
         p = int(row[0])
@@ -114,7 +117,7 @@ def _kinematics(table, q):
 
 
 @njit(cache=True)
-def _pose_of_E(table, R, x, X_WE):
+def pose_of_E(table, R, x, X_WE):
     """Fills X_WE [R | p] (3, 4) [m] from the bodies' rotations R and origins x."""
     last = table[table.shape[0] - 1]
     body_E = int(last[0])
@@ -127,21 +130,26 @@ def _pose_of_E(table, R, x, X_WE):
 
 
 @njit(cache=True)
-def _fill_terms(table, q, v, with_velocity, B, Cv, g, J, Jdot_v, X_WE):
+def fill_terms(table, q, v, with_velocity, B, Cv, g, J, Jdot_v, X_WE):
     """Fills B, J and X_WE at q [rad], and with `with_velocity` also C q̇, g and J̇ q̇ at
     (q, v [rad/s]) (module docstring)."""
     count = table.shape[0] - 1
     n = q.size
-    R, x, z, c, I = _kinematics(table, q)
-    _pose_of_E(table, R, x, X_WE)
+    R, x, z, c, I = kinematics(table, q)
+    pose_of_E(table, R, x, X_WE)
     last = table[count]
     body_E = int(last[0])
 
-    omega, alpha, a = np.zeros((count, 3)), np.zeros((count, 3)), np.zeros((count, 3))
-    force, moment = np.zeros(3), np.zeros(3)
+    # Every work vector is a row of one array (numba allocates each array on the heap, and
+    # on these sizes the allocations cost as much as the arithmetic); ω, α and a start at 0.
+    work = np.zeros((5 * count + 9, 3))
+    omega, alpha, a = work[:count], work[count:2 * count], work[2 * count:3 * count]
+    lever, I_z = work[3 * count:4 * count], work[4 * count:5 * count]
+    base = 5 * count
+    spin, w_s, r, t1, t2 = work[base], work[base + 1], work[base + 2], work[base + 3], work[base + 4]
+    d, Iw, force, moment = work[base + 5], work[base + 6], work[base + 7], work[base + 8]
     if with_velocity:
         # The forward recursion at q̈ = 0 (no gravity: that is g's).
-        spin, w_s, r, t1, t2 = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
         for k in range(count):
             p = int(table[k, 0])
             rate = v[int(table[k, 1])]
@@ -165,10 +173,7 @@ def _fill_terms(table, q, v, with_velocity, B, Cv, g, J, Jdot_v, X_WE):
             g[i] = 0.0
 
     B[:, :] = 0.0
-    lever = np.empty((count, 3))
-    I_z = np.empty((count, 3))
     chain = np.empty(count, np.int64)
-    d, t1, t2, Iw = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     for k in range(count):
         mass = table[k, 17]
         length, j = 0, k
@@ -245,7 +250,7 @@ def terms_at(table, q, v):
     n = q.size
     B, Cv, g, J, Jdot_v, X_WE = (np.empty((n, n)), np.empty(n), np.empty(n), np.empty((6, n)),
                                  np.empty(6), np.empty((3, 4)))
-    _fill_terms(table, q, v, True, B, Cv, g, J, Jdot_v, X_WE)
+    fill_terms(table, q, v, True, B, Cv, g, J, Jdot_v, X_WE)
     return B, Cv, g, J, Jdot_v, X_WE
 
 
@@ -256,16 +261,16 @@ def tree_mass_matrices_jacobians_and_poses(table, points):
     k, n = points.shape
     B, J, X_WE, unused = np.empty((k, n, n)), np.empty((k, 6, n)), np.empty((k, 3, 4)), np.empty(6)
     for i in range(k):
-        _fill_terms(table, points[i], points[i], False, B[i], unused, unused, J[i], unused, X_WE[i])
+        fill_terms(table, points[i], points[i], False, B[i], unused, unused, J[i], unused, X_WE[i])
     return B, J, X_WE
 
 
 @njit((ANY_MATRIX, ANY_VECTOR), cache=True)
 def tree_position_of_E(table, q):
     """p_WE (3,) [m] at q [rad]."""
-    R, x, _, _, _ = _kinematics(table, q)
+    R, x, _, _, _ = kinematics(table, q)
     X_WE = np.empty((3, 4))
-    _pose_of_E(table, R, x, X_WE)
+    pose_of_E(table, R, x, X_WE)
     return X_WE[:, 3].copy()
 
 
@@ -275,7 +280,7 @@ def mass_matrix_and_jacobian_at(table, q):
     For compiled callers; from Python, `tree_mass_matrix_and_jacobian`."""
     n = q.size
     B, J, X_WE, unused = np.empty((n, n)), np.empty((6, n)), np.empty((3, 4)), np.empty(6)
-    _fill_terms(table, q, q, False, B, unused, unused, J, unused, X_WE)
+    fill_terms(table, q, q, False, B, unused, unused, J, unused, X_WE)
     return B, J, X_WE
 
 

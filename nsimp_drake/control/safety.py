@@ -60,7 +60,9 @@ class SafetyMonitorConfig:
 
 @dataclass(frozen=True)
 class SafetyBounds:
-    """Everything `first_trip` compares against."""
+    """Everything `first_trip` compares against, and `box`: the joint checks as (centre,
+    half width) of [τ; q; q̇; τ_ext] (4n each), for `clearly_inside` and
+    `safety_kernel.clearly_safe`."""
 
     limits: JointLimits
     max_position_error_m: float  # [m]
@@ -78,13 +80,13 @@ class SafetyBounds:
         centre = np.concatenate((zeros, middle, zeros, zeros))
         half = np.concatenate((limits.effort, position_half, limits.velocity,
                                self.max_external_torque_Nm))
-        object.__setattr__(self, "_box", (centre, half * (1.0 - 1e-12)))
+        object.__setattr__(self, "box", (centre, half * (1.0 - 1e-12)))
 
     def clearly_inside(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray,
                        tau_ext: np.ndarray | None) -> bool:
         """True if every joint check passes with room to spare (one vector comparison: the
         common case); False if one may trip, or on a NaN (then `first_trip` decides)."""
-        centre, half = self._box
+        centre, half = self.box
         if tau_ext is None:
             x = np.concatenate((tau, q, v))
             size = x.size

@@ -12,6 +12,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from nsimp_drake.arms.dynamics import ArmDynamics
 from nsimp_drake.control.safety import TRIP_KINDS, SafetyBounds, Trip, first_trip
+from nsimp_drake.control.safety_kernel import clearly_safe
 
 __all__ = ["SafetyMonitor"]
 
@@ -23,7 +24,9 @@ class SafetyMonitor(LeafSystem):
     """Checks every control step and requests termination at the first one that trips.
 
     At each period it reads the arm's true state, the commanded torque, the desired pose
-    and (if connected) the external joint torque, evaluates `control.safety.first_trip`,
+    and (if connected) the external joint torque, evaluates `control.safety.first_trip`
+    (after one compiled test, `control.safety_kernel.clearly_safe`, that passes the common
+    step where every check holds with room to spare, on an arm with a model table),
     and on a trip latches the reason in its discrete state, sets `tripped` to 1 and
     returns `EventStatus.ReachedTermination`, which makes the Simulator stop at that step.
     The step's state and torque are the last samples the loggers have. A hold on hardware
@@ -59,6 +62,7 @@ class SafetyMonitor(LeafSystem):
         self._tau_ext_port = self.DeclareVectorInputPort("tau_external", self.n)
         self._record = self.DeclareDiscreteState(_RECORD_SIZE)
         self._zeros = np.zeros(self.n)
+        self._no_tau_ext = np.zeros(0)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._Check)
         self.DeclareVectorOutputPort(
             "tripped", 1, lambda context, out: out.SetAtIndex(
@@ -69,13 +73,19 @@ class SafetyMonitor(LeafSystem):
         if context.get_discrete_state(self._record).GetAtIndex(0) > 0.0:
             return EventStatus.ReachedTermination(self, "tripped before")
         x = self._state_port.Eval(context)
-        q, v = x[: self.n], x[self.n:]
         tau = self._tau_port.Eval(context)
         tau_ext = (self._tau_ext_port.Eval(context) if self._tau_ext_port.HasValue(context)
                    else None)
+        p_WE_desired = self._X_port.Eval(context).translation()
+        table = self._dynamics.tree
+        if table is not None and clearly_safe(
+                table, *self._bounds.box, x, tau, self._no_tau_ext if tau_ext is None else tau_ext,
+                p_WE_desired, self._bounds.max_position_error_m):
+            return EventStatus.DidNothing()
+        q, v = x[: self.n], x[self.n:]
         error = np.inf
         if q.dot(self._zeros) == 0.0:  # every entry finite (NaN or ±inf give NaN)
-            offset = self._X_port.Eval(context).translation() - self._dynamics.compiled_position(q)
+            offset = p_WE_desired - self._dynamics.compiled_position(q)
             error = math.sqrt(offset.dot(offset))  # = np.linalg.norm, with less overhead
         trip = first_trip(q, v, tau, tau_ext, error, self._bounds)
         if trip is None:

@@ -32,6 +32,18 @@ class LawInput:
     D_q: np.ndarray | None
     tau_previous: np.ndarray | None = None  # the last command, for the torque-rate limit
 
+    def fresh_copy(self) -> LawInput:
+        """The same arguments in newly written arrays: what a tick's inputs are in a run (the
+        ports' values were just computed, so they are in the cache), and how the benchmark
+        sets them before its clock starts, as it fixes the systems' inputs in their contexts."""
+        def copy(x):
+            return None if x is None else np.array(x, float)
+        reference = TaskReference(RigidTransform(self.reference.X_WEd), copy(self.reference.V_WEd),
+                                  copy(self.reference.A_WEd), copy(self.reference.q_d))
+        return LawInput(self.t, copy(self.q), copy(self.v), reference, copy(self.estimator_state),
+                        copy(self.tau_ext_measured), copy(self.K_q), copy(self.D_q),
+                        copy(self.tau_previous))
+
     def evaluate(self, law: NullSpaceImpedanceLaw):
         """`law.evaluate` on these arguments (`tau_previous` only when there is one)."""
         previous = {} if self.tau_previous is None else {"tau_previous": self.tau_previous}
@@ -62,15 +74,11 @@ def record_law_inputs(scenario: Scenario, every: int = 1) -> Recording:
 
     def recording_evaluate(q, v, reference, estimator_state, tau_ext_measured=None, K_q=None,
                            D_q=None, tau_previous=None):
-        def copy(x):
-            return None if x is None else np.array(x, float)
         # One evaluation per tick (the cache serves the update and the outputs).
         t = len(recorded) * controller.period_s
         # Copies: an input port's value may live in memory the diagram reuses or frees.
-        kept = TaskReference(RigidTransform(reference.X_WEd), copy(reference.V_WEd),
-                             copy(reference.A_WEd), copy(reference.q_d))
-        recorded.append(LawInput(t, copy(q), copy(v), kept, copy(estimator_state),
-                                 copy(tau_ext_measured), copy(K_q), copy(D_q), copy(tau_previous)))
+        recorded.append(LawInput(t, q, v, reference, estimator_state, tau_ext_measured, K_q, D_q,
+                                 tau_previous).fresh_copy())
         return evaluate(q, v, reference, estimator_state, tau_ext_measured, K_q=K_q, D_q=D_q,
                         tau_previous=tau_previous)
 

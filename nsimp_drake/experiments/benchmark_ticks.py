@@ -5,7 +5,9 @@ step: the output the plant reads, the system's periodic update (Drake caches it,
 Simulator would use it) and the outputs the run logs. Inputs are fixed and states set
 before the clock starts. The kinds:
 
-- `law`: `NullSpaceImpedanceLaw.evaluate` alone, a plain function call;
+- `law`: `NullSpaceImpedanceLaw.evaluate` alone, a plain function call, on arguments
+  written just before the clock starts (`LawInput.fresh_copy`), as the other kinds' inputs
+  are fixed in their contexts and as a run's ports have just computed them;
 - `leaf`: our `NullSpaceImpedanceController` with its inputs fixed: `tau`, the estimator's
   periodic update and the logged `gamma`;
 - `drake_inverse_dynamics`: Drake's C++ `InverseDynamicsController` on the same model
@@ -70,7 +72,7 @@ def make_timers(recording: Recording) -> dict[str, Timer]:
     """{kind: timer} for every kind of `TICK_KINDS`; `timer(now)` is one pass [ns per state]."""
     law, inputs = recording.controller.law, recording.inputs
     reference = _joint_reference_through(inputs)
-    return {"law": lambda now: [_timed(now, x.evaluate, law) for x in inputs],
+    return {"law": lambda now: [_timed(now, x.fresh_copy().evaluate, law) for x in inputs],
             "leaf": _leaf_timer(recording.controller, inputs),
             "drake_inverse_dynamics": _drake_timer(law.dynamics.plant, inputs, reference),
             "leaf_with_sources": _leaf_with_sources_timer(recording),
