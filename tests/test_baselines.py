@@ -47,6 +47,8 @@ from nsimp_drake.controllers.joint_pid_controller import (
     make_joint_pid_diagram,
 )
 from nsimp_drake.controllers.joint_reference import (
+    _compiled_path,
+    _stepped_path,
     differential_ik_velocity,
     make_joint_reference,
 )
@@ -197,6 +199,22 @@ def test_the_compiled_differential_ik_is_the_numpy_one(model, trajectory, task_d
         config, posture_gain=2.0 * config.posture_gain), task_dimension)
     assert np.abs(wrong - differential_ik_velocity(dynamics, trajectory, 1.0, Q0 + 0.1, Q0,
                                                    config, task_dimension)).max() > 1e-3
+
+
+@pytest.mark.parametrize("task_dimension", [6, 3])
+def test_the_compiled_reference_is_the_stepped_one(model, trajectory, duration, task_dimension):
+    """`make_joint_reference`'s one compiled RK4 call (`differential_ik_path`) gives the knots
+    of RK4 stepped in Python, one differential-IK call per stage, to 1e-12 relative (the
+    poses are sampled at once, the same to rounding); a stage at the wrong time is caught."""
+    dynamics, config = model[1], JointReferenceConfig()
+    times = np.linspace(0.0, 1.5, 1501)
+    q_d = Q0 + 0.1
+    compiled = _compiled_path(trajectory, dynamics, times, Q0, q_d, config, task_dimension)
+    stepped = _stepped_path(trajectory, dynamics, times, Q0, q_d, config, task_dimension)
+    for fast, slow in zip(compiled, stepped):
+        assert np.abs(fast - slow).max() <= 1e-12 * np.abs(slow).max()
+    late = _stepped_path(trajectory, dynamics, times + 1e-3, Q0, q_d, config, task_dimension)
+    assert np.abs(late[1] - stepped[1]).max() > 1e-6 * np.abs(stepped[1]).max()
 
 
 def test_joint_reference_posture_term_moves_only_in_the_null_space(model):

@@ -134,6 +134,8 @@ def make_joint_reference(trajectory, dynamics: ArmDynamics, q0, q_d,
     Args:
       trajectory: anything with `sample(t)` returning a PoseSample (p_WE, R_WE, V_WE, A_WE;
         V_WE Drake-ordered [ω; v]), e.g. a WaypointPoseTrajectory starting at X_WE(q0).
+        Where it also has a vectorized `sample_many(times)` (as WaypointPoseTrajectory) and
+        the arm a model table (`ArmDynamics.tree`), the whole RK4 runs in one compiled call.
       dynamics: the kinematic model (its joint limits are checked).
       q0: initial joint positions [rad], (n,).
       q_d: preferred posture [rad], (n,).
@@ -158,16 +160,52 @@ def make_joint_reference(trajectory, dynamics: ArmDynamics, q0, q_d,
     h_nominal = config.step_s
     steps = max(1, int(np.ceil(end_time / h_nominal - 1e-9)))
     times = np.linspace(0.0, steps * h_nominal, steps + 1)
-    q_knots = np.empty((steps + 1, n))
-    v_knots = np.empty((steps + 1, n))
+    if dynamics.tree is not None and hasattr(trajectory, "sample_many"):
+        q_knots, v_knots = _compiled_path(trajectory, dynamics, times, q0, q_d, config,
+                                          task_dimension)
+    else:
+        q_knots, v_knots = _stepped_path(trajectory, dynamics, times, q0, q_d, config,
+                                         task_dimension)
+    if not np.all(np.isfinite(q_knots)):
+        raise ValueError("the differential IK diverged (non-finite q_ref); check the trajectory")
+
+    _check_limits(dynamics, times, q_knots)
+    return joint_reference_from_knots(times, q_knots, v_knots, config)
+
+
+def _compiled_path(trajectory, dynamics: ArmDynamics, times: np.ndarray, q0: np.ndarray,
+                   q_d: np.ndarray, config: JointReferenceConfig, task_dimension: int
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """`_stepped_path` in one compiled call (`differential_ik_kernel.differential_ik_path`),
+    on the trajectory sampled at once (its `sample_many`: the same poses to rounding)."""
+    # Imported here: numba loads in a second, and only a reference to compute needs it.
+    from nsimp_drake.control.differential_ik_kernel import differential_ik_path
+    steps = np.diff(times)
+    # Per step, as `_stepped_path` samples: t, t + h/2 (k2 and k3), t + h (k4); then the end.
+    sample_times = np.append(np.column_stack((times[:-1], times[:-1] + 0.5 * steps,
+                                              times[:-1] + steps)).ravel(), times[-1])
+    desired = trajectory.sample_many(sample_times)
+    return differential_ik_path(
+        dynamics.tree, times, q0, q_d, desired.p_WE, desired.R_WE,
+        linear_first(desired.V_WE, axis=1), config.task_feedback_gain, config.posture_gain,
+        config.damping, task_dimension)
+
+
+def _stepped_path(trajectory, dynamics: ArmDynamics, times: np.ndarray, q0: np.ndarray,
+                  q_d: np.ndarray, config: JointReferenceConfig, task_dimension: int
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The knots (q, q̇) of RK4 over `times` from q0, one differential-IK call per stage."""
+    n = q0.size
+    q_knots = np.empty((times.size, n))
+    v_knots = np.empty((times.size, n))
 
     def f(t: float, q: np.ndarray, desired=None) -> np.ndarray:
         return differential_ik_velocity(dynamics, trajectory, t, q, q_d, config, task_dimension,
                                         desired)
 
     q = q0.copy()
-    k1 = f(0.0, q)
-    for k in range(steps):
+    k1 = f(times[0], q)
+    for k in range(times.size - 1):
         t, h = times[k], times[k + 1] - times[k]
         q_knots[k], v_knots[k] = q, k1
         middle = trajectory.sample(t + 0.5 * h)  # k2 and k3 are both at t + h/2
@@ -177,11 +215,7 @@ def make_joint_reference(trajectory, dynamics: ArmDynamics, q0, q_d,
         q = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         k1 = f(times[k + 1], q)
     q_knots[-1], v_knots[-1] = q, k1
-    if not np.all(np.isfinite(q_knots)):
-        raise ValueError("the differential IK diverged (non-finite q_ref); check the trajectory")
-
-    _check_limits(dynamics, times, q_knots)
-    return joint_reference_from_knots(times, q_knots, v_knots, config)
+    return q_knots, v_knots
 
 
 def joint_reference_from_knots(times: np.ndarray, q_knots: np.ndarray, v_knots: np.ndarray,
