@@ -189,9 +189,13 @@ def _unit_cross_product(J: np.ndarray) -> tuple[np.ndarray, bool]:
             q[i] -= projection * reflectors[i, k]
     bound = 1.0
     for row in range(m):
-        bound *= np.sqrt(np.sum(J[row] * J[row]))
+        squared = 0.0
+        for j in range(n):
+            squared += J[row, j] * J[row, j]
+        bound *= np.sqrt(squared)
     if product < 0.0:
-        q = -q
+        for i in range(n):
+            q[i] = -q[i]
     return q, abs(product) > 1e-12 * bound
 
 
@@ -298,30 +302,53 @@ def _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, 
     _, z_sharp_minus, _, minus_rank = _null_vector_and_inverse(J_points[1], B_points[1])
     if not (positive and full_rank and plus_rank and minus_rank):
         return False, empty, 0.0, sigma, 0.0, True
-    z_sharp_dot = (z_sharp_plus - z_sharp_minus) * factor
-    B_dot = (B_points[0] - B_points[1]) * factor
+    # Element by element into a few arrays, in the numpy law's order of operations: numba
+    # allocates every temporary array on the heap, which here cost as much as the arithmetic.
+    z_sharp_dot, B_dot = np.empty(n), np.empty((n, n))
+    for i in range(n):
+        z_sharp_dot[i] = (z_sharp_plus[i] - z_sharp_minus[i]) * factor
+        for j in range(n):
+            B_dot[i, j] = (B_points[0, i, j] - B_points[1, i, j]) * factor
     nu = _dot(z_sharp, v)
 
-    e_t = np.empty(m)
-    e_t[:3] = X_WEd[:, 3] - X_WE[:, 3]
+    # The outputs [τ before the limits; estimator rate; γ; e_t; e_v], filled in place.
+    outputs = np.empty(3 * n + 2 * m)
+    tau, rate, gamma = outputs[:n], outputs[n:2 * n], outputs[2 * n:3 * n]
+    e_t, e_v = outputs[3 * n:3 * n + m], outputs[3 * n + m:]
+    for i in range(3):
+        e_t[i] = X_WEd[i, 3] - X_WE[i, 3]
     if m == 6:
         e_t[3:] = _orientation_error(X_WEd[:, :3], X_WE[:, :3])
     if estimator == 0:
-        gamma = estimator_state + K_I * _matvec(B, v)
+        B_v = _matvec(B, v)
+        for i in range(n):
+            gamma[i] = estimator_state[i] + K_I[i] * B_v[i]
     elif estimator == 3:
-        gamma = np.zeros(n)
+        gamma[:] = 0.0
     else:
-        gamma = estimator_state.copy()
+        gamma[:] = estimator_state
     J_sharp = _matmul(Binv_Jt, task_inertia)
-    e_v = v_d - _matvec(J, v)
-    u_v = a_d + D_v * e_v + K_v * e_t - _matvec(J, _matvec(B_inverse, gamma))
+    J_v, J_Binv_gamma = _matvec(J, v), _matvec(J, _matvec(B_inverse, gamma))
+    u_v_minus_bias = np.empty(m)  # u_v − J̇ q̇
+    for i in range(m):
+        e_v[i] = v_d[i] - J_v[i]
+        u_v = a_d[i] + D_v[i] * e_v[i] + K_v[i] * e_t[i] - J_Binv_gamma[i]
+        u_v_minus_bias[i] = u_v - Jdot_v[i]
 
     # μ_ν = zᵀ C z − Λ_ν ż# z with zᵀ C z = ½ zᵀ Ḃ z (nullspace.nullspace_coriolis).
     mu_nu = 0.5 * _dot(z, _matvec(B_dot, z)) - inertia * _dot(z_sharp_dot, z)
     e_nu = -nu
-    posture = K_q * (q_d - q) - D_q * v
+    posture = np.empty(n)
+    for i in range(n):
+        posture[i] = K_q[i] * (q_d[i] - q[i]) - D_q[i] * v[i]
     through = 0.0  # the avoidance's share of the null-space torque (limits.avoidance_torque)
-    if margin >= 0.0 and (np.any(q < limit_table[0]) or np.any(q > limit_table[1])):
+    near_limit = False
+    if margin >= 0.0:
+        for i in range(n):
+            if q[i] < limit_table[0, i] or q[i] > limit_table[1, i]:
+                near_limit = True
+                break
+    if near_limit:
         tau_jl = stiffness * (np.maximum(0.0, margin - (q - limit_table[2]))
                               - np.maximum(0.0, margin - (limit_table[3] - q)))
         posture = posture + tau_jl
@@ -329,23 +356,31 @@ def _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, 
     impedance = mu_nu * e_nu + D_nu * e_nu + _dot(z, posture)
     u_nu = impedance / inertia
 
-    B_u_q = _matvec(B, _matvec(J_sharp, u_v - Jdot_v) + z * (u_nu - _dot(z_sharp_dot, v)))
-    tau = B_u_q + Cv + g
-    cross_term = _matvec(B_inverse, _transposed_matvec(J, e_v)) / K_gamma
-    if estimator == 0:
-        rate = -K_I * (gamma + B_u_q + _matvec(B_dot, v)) - cross_term
-    elif estimator == 1:
-        rate = -K_I * (gamma + tau_ext) - cross_term
-    elif estimator == 2:
-        rate = -K_I * gamma + tau_ext + cross_term
-    else:
-        rate = np.zeros(n)
+    null_rate = u_nu - _dot(z_sharp_dot, v)
+    u_q = _matvec(J_sharp, u_v_minus_bias)
+    for i in range(n):
+        u_q[i] = u_q[i] + z[i] * null_rate
+    B_u_q = _matvec(B, u_q)
+    cross_term = _matvec(B_inverse, _transposed_matvec(J, e_v))
+    B_dot_v = _matvec(B_dot, v) if estimator == 0 else B_u_q
+    for i in range(n):
+        tau[i] = B_u_q[i] + Cv[i] + g[i]
+        cross = cross_term[i] / K_gamma[i]
+        if estimator == 0:
+            rate[i] = -K_I[i] * (gamma[i] + B_u_q[i] + B_dot_v[i]) - cross
+        elif estimator == 1:
+            rate[i] = -K_I[i] * (gamma[i] + tau_ext[i]) - cross
+        elif estimator == 2:
+            rate[i] = -K_I[i] * gamma[i] + tau_ext[i] + cross
+        else:
+            rate[i] = 0.0
     # The tests of limits.limit_command, each with its own comparison (NaN compares false).
-    may_limit = (np.any(np.abs(v) > limit_table[4]) or np.any(np.abs(tau) > limit_table[5])
-                 or np.any(np.abs(tau - tau_previous) > limit_table[6]))
-    outputs = np.empty(3 * n + 2 * m)
-    outputs[:n], outputs[n:2 * n], outputs[2 * n:3 * n] = tau, rate, gamma
-    outputs[3 * n:3 * n + m], outputs[3 * n + m:] = e_t, e_v
+    may_limit = False
+    for i in range(n):
+        if (abs(v[i]) > limit_table[4, i] or abs(tau[i]) > limit_table[5, i]
+                or abs(tau[i] - tau_previous[i]) > limit_table[6, i]):
+            may_limit = True
+            break
     return True, outputs, nu, sigma, through, may_limit
 
 

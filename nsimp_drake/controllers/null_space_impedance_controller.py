@@ -64,13 +64,14 @@ class NullSpaceImpedanceController(ControlStepSystem):
         super().__init__(law.n, period_s)
         self.law = law
         n, m, r = law.n, law.m, law.r
+        self._joint_zeros = np.zeros(n)
         self._A_port = self.DeclareVectorInputPort("A_WE_desired", 6)
         self._tau_ext_port = self.DeclareVectorInputPort("tau_external_measured", n)
 
-        # The null-space stiffness and damping diagonals are parameters, so that a user can
-        # change them in a running simulation (e.g. from Meshcat sliders).
-        self._K_q_index = self.DeclareNumericParameter(BasicVector(np.diag(law.gains.K_q)))
-        self._D_q_index = self.DeclareNumericParameter(BasicVector(np.diag(law.gains.D_q)))
+        # The null-space stiffness and damping diagonals are a parameter [K_q; D_q] (2n), so
+        # that a user can change them in a running simulation (e.g. from Meshcat sliders).
+        self._gains_index = self.DeclareNumericParameter(BasicVector(np.concatenate(
+            (np.diag(law.gains.K_q), np.diag(law.gains.D_q)))))
         # [s; τ_prev], τ_prev NaN until the first update: the first command is not rate limited.
         self._state_index = self.DeclareDiscreteState(
             np.concatenate((np.zeros(n), np.full(n, np.nan))))
@@ -100,14 +101,14 @@ class NullSpaceImpedanceController(ControlStepSystem):
                     f"estimator {self.law.estimator!r} needs the tau_external_measured input port connected"
                 )
             tau_ext = self._tau_ext_port.Eval(context)
+        n = self.n
         state = context.get_discrete_state(self._state_index).value()
-        tau_previous = state[self.n:]
+        tau_previous = state[n:]
+        gains = context.get_numeric_parameter(self._gains_index).value()
         return self.law.evaluate(
-            q, v, reference, state[: self.n], tau_ext,
-            K_q=context.get_numeric_parameter(self._K_q_index).value(),
-            D_q=context.get_numeric_parameter(self._D_q_index).value(),
+            q, v, reference, state[:n], tau_ext, K_q=gains[:n], D_q=gains[n:],
             # NaN until the first update (x · 0 is 0 only when every entry is finite).
-            tau_previous=tau_previous if tau_previous.dot(self._zeros[: self.n]) == 0.0 else None,
+            tau_previous=tau_previous if tau_previous.dot(self._joint_zeros) == 0.0 else None,
         )
 
     def set_nullspace_gains(self, context, K_q: np.ndarray, D_q: np.ndarray) -> None:
@@ -118,8 +119,8 @@ class NullSpaceImpedanceController(ControlStepSystem):
         K_q = check_vector("K_q", np.asarray(K_q, float), self.n, 0.0, low_open=True, unit="N m/rad")
         D_q = check_vector("D_q", np.asarray(D_q, float), self.n, 0.0, low_open=True,
                            unit="N m s/rad")
-        context.get_mutable_numeric_parameter(self._K_q_index).SetFromVector(K_q)
-        context.get_mutable_numeric_parameter(self._D_q_index).SetFromVector(D_q)
+        context.get_mutable_numeric_parameter(self._gains_index).SetFromVector(
+            np.concatenate((K_q, D_q)))
 
     def set_state(self, context, estimator_state: np.ndarray,
                   tau_previous: np.ndarray | None = None) -> None:
@@ -130,9 +131,10 @@ class NullSpaceImpedanceController(ControlStepSystem):
 
     def _UpdateEstimator(self, context, discrete_state) -> None:
         step = self._step(context)
-        s = context.get_discrete_state(self._state_index).value()[: self.n]
-        discrete_state.get_mutable_vector(self._state_index).SetFromVector(
-            np.concatenate((s + self.period_s * step.estimator_rate, step.tau)))
+        # Drake hands the update the current state [s; τ_prev]: s advances in place.
+        state = discrete_state.get_mutable_vector(self._state_index).get_mutable_value()
+        state[: self.n] += self.period_s * step.estimator_rate
+        state[self.n:] = step.tau
 
     def _InitializeEstimator(self, context, discrete_state) -> None:
         q, v = self._joint_state(context)

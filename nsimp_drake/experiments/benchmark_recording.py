@@ -44,8 +44,14 @@ class LawInput:
                         copy(self.tau_ext_measured), copy(self.K_q), copy(self.D_q),
                         copy(self.tau_previous))
 
+    def arguments(self) -> tuple:
+        """`NullSpaceImpedanceLaw.evaluate`'s arguments, in its order."""
+        return (self.q, self.v, self.reference, self.estimator_state, self.tau_ext_measured,
+                self.K_q, self.D_q, self.tau_previous)
+
     def evaluate(self, law: NullSpaceImpedanceLaw):
-        """`law.evaluate` on these arguments (`tau_previous` only when there is one)."""
+        """`law.evaluate` on these arguments (`tau_previous` only when there is one, so that a
+        law without the torque-rate limit, such as the tests' frozen reference, takes them)."""
         previous = {} if self.tau_previous is None else {"tau_previous": self.tau_previous}
         return law.evaluate(self.q, self.v, self.reference, self.estimator_state,
                             self.tau_ext_measured, K_q=self.K_q, D_q=self.D_q, **previous)

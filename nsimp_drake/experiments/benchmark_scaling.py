@@ -80,6 +80,7 @@ def _slope(rows: list[dict]) -> float:
 
 
 def _timed(now, x: LawInput, law: NullSpaceImpedanceLaw) -> int:
+    arguments = x.arguments()
     start = now()
-    x.evaluate(law)
+    law.evaluate(*arguments)
     return now() - start

@@ -72,7 +72,8 @@ def make_timers(recording: Recording) -> dict[str, Timer]:
     """{kind: timer} for every kind of `TICK_KINDS`; `timer(now)` is one pass [ns per state]."""
     law, inputs = recording.controller.law, recording.inputs
     reference = _joint_reference_through(inputs)
-    return {"law": lambda now: [_timed(now, x.fresh_copy().evaluate, law) for x in inputs],
+    return {"law": lambda now: [_timed(now, law.evaluate, *x.fresh_copy().arguments())
+                                for x in inputs],
             "leaf": _leaf_timer(recording.controller, inputs),
             "drake_inverse_dynamics": _drake_timer(law.dynamics.plant, inputs, reference),
             "leaf_with_sources": _leaf_with_sources_timer(recording),
