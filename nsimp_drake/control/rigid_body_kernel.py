@@ -146,8 +146,9 @@ def fill_terms(table, q, v, with_velocity, B, Cv, g, J, Jdot_v, X_WE):
     omega, alpha, a = work[:count], work[count:2 * count], work[2 * count:3 * count]
     lever, I_z = work[3 * count:4 * count], work[4 * count:5 * count]
     base = 5 * count
-    spin, w_s, r, t1, t2 = work[base], work[base + 1], work[base + 2], work[base + 3], work[base + 4]
-    d, Iw, force, moment = work[base + 5], work[base + 6], work[base + 7], work[base + 8]
+    spin, w_s, r = work[base], work[base + 1], work[base + 2]
+    t1, t2, d = work[base + 3], work[base + 4], work[base + 5]
+    Iw, force, moment = work[base + 6], work[base + 7], work[base + 8]
     if with_velocity:
         # The forward recursion at q̈ = 0 (no gravity: that is g's).
         for k in range(count):

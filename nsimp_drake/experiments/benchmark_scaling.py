@@ -57,7 +57,8 @@ def scaling_benchmark(joints=SCALING_JOINTS, states: int = 200, rounds: int = 3,
     Each round times every chain in turn, so that a burst of load elsewhere hits all alike.
     """
     laws = {n: chain_law_inputs(n, states) for n in joints}
-    timers = {n: (lambda now, law=law, inputs=inputs: [_timed(now, x.fresh_copy(), law) for x in inputs])
+    timers = {n: (lambda now, law=law, inputs=inputs:
+                  [_timed(now, x.fresh_copy(), law) for x in inputs])
               for n, (law, inputs) in laws.items()}
     samples = time_kinds(timers, rounds, CLOCKS[clock])
     rows = []
