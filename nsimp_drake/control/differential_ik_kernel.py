@@ -14,13 +14,13 @@ from __future__ import annotations
 import numpy as np
 from numba import float64, int64, njit
 
-from nsimp_drake.control.law_kernel import _orientation_error
 from nsimp_drake.control.rigid_body_kernel import (
     ANY_MATRIX as _MATRIX,
     ANY_STACK as _STACK,
     ANY_VECTOR as _VECTOR,
     mass_matrix_and_jacobian_at,
 )
+from nsimp_drake.control.small_matrix_kernel import orientation_error
 
 __all__ = ["differential_ik_path", "differential_ik_rate"]
 
@@ -30,7 +30,7 @@ def _rate(table, q, q_d, p_d, R_d, V_d, task_gain, posture_gain, damping, m):
     _, J, X_WE = mass_matrix_and_jacobian_at(table, q)
     e_t = np.empty(6)
     e_t[:3] = p_d - X_WE[:, 3]
-    e_t[3:] = _orientation_error(R_d, X_WE[:, :3])
+    e_t[3:] = orientation_error(R_d, X_WE[:, :3])
     V_command = (V_d + task_gain * e_t)[:m]
     U, S, Vt = np.linalg.svd(np.ascontiguousarray(J[:m]))
     row_space = np.ascontiguousarray(Vt[:m])

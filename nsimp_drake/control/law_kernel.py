@@ -15,8 +15,8 @@ evaluates them itself, from the plant's table (`control.rigid_body_kernel`), in 
 The formulas are those of `control.law` and `control.nullspace`, term by term, in the
 same order; only the floating-point rounding differs (tests/test_law_kernel.py pins the two
 to 1e-9 relative). On these sizes plain loops beat numba's BLAS and LAPACK calls, so the
-products, the inverses (Cholesky) and the null vector (a Householder QR) are loops; only the
-eigenvalue behind σ is LAPACK's, through SciPy.
+products, the inverses (Cholesky) and the null vector (a Householder QR) are loops
+(`control.small_matrix_kernel`); only the eigenvalue behind σ is LAPACK's, through SciPy.
 
 The kernel compiles on its first call in a process (a few seconds), and numba caches the
 machine code beside this file (or in NUMBA_CACHE_DIR) for later processes.
@@ -35,6 +35,15 @@ from nsimp_drake.control.rigid_body_kernel import (
     fill_terms,
     terms_at,
 )
+from nsimp_drake.control.small_matrix_kernel import (
+    dot,
+    matmul,
+    matvec,
+    orientation_error,
+    spd_inverse,
+    transposed_matvec,
+    unit_cross_product,
+)
 
 # One signature, in which every array may have any memory layout (Drake returns some
 # column-major, and the law passes slices) and be read-only (a context's values are):
@@ -50,185 +59,13 @@ ESTIMATOR_CODES = {"momentum": 0, "measured": 1, "literal": 2, "off": 3}
 
 
 @njit(cache=True)
-def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """A x by plain loops: on these sizes (7 × 7 and less) a third of the time numba's BLAS
-    call takes, with the same products summed in order."""
-    rows, columns = A.shape
-    out = np.empty(rows)
-    for i in range(rows):
-        total = 0.0
-        for j in range(columns):
-            total += A[i, j] * x[j]
-        out[i] = total
-    return out
-
-
-@njit(cache=True)
-def _dot(x: np.ndarray, y: np.ndarray) -> float:
-    """x · y by a plain loop."""
-    total = 0.0
-    for i in range(x.size):
-        total += x[i] * y[i]
-    return total
-
-
-@njit(cache=True)
-def _transposed_matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Aᵀ x by plain loops."""
-    rows, columns = A.shape
-    out = np.zeros(columns)
-    for i in range(rows):
-        for j in range(columns):
-            out[j] += A[i, j] * x[i]
-    return out
-
-
-@njit(cache=True)
-def _matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A B by plain loops."""
-    rows, inner = A.shape
-    columns = B.shape[1]
-    out = np.zeros((rows, columns))
-    for i in range(rows):
-        for k in range(inner):
-            a = A[i, k]
-            for j in range(columns):
-                out[i, j] += a * B[k, j]
-    return out
-
-
-@njit(cache=True)
-def _spd_inverse(S: np.ndarray) -> tuple[np.ndarray, bool]:
-    """(S⁻¹, True) for a symmetric positive-definite S, by its Cholesky factor L
-    (S⁻¹ = L⁻ᵀ L⁻¹, symmetric by construction); (anything, False) where S is not
-    positive definite to working precision. B and J B⁻¹ Jᵀ are both SPD where the kernel
-    applies; np.linalg.inv (LU) gives the same inverse to rounding."""
-    size = S.shape[0]
-    L = np.zeros((size, size))
-    for j in range(size):
-        diagonal = S[j, j]
-        for k in range(j):
-            diagonal -= L[j, k] * L[j, k]
-        if not diagonal > 0.0:
-            return L, False
-        L[j, j] = np.sqrt(diagonal)
-        for i in range(j + 1, size):
-            total = S[i, j]
-            for k in range(j):
-                total -= L[i, k] * L[j, k]
-            L[i, j] = total / L[j, j]
-    L_inverse = np.zeros((size, size))
-    for i in range(size):
-        L_inverse[i, i] = 1.0 / L[i, i]
-        for j in range(i):
-            total = 0.0
-            for k in range(j, i):
-                total -= L[i, k] * L_inverse[k, j]
-            L_inverse[i, j] = total / L[i, i]
-    inverse = np.empty((size, size))
-    for i in range(size):
-        for j in range(i, size):
-            total = 0.0
-            for k in range(j, size):
-                total += L_inverse[k, i] * L_inverse[k, j]
-            inverse[i, j] = total
-            inverse[j, i] = total
-    return inverse, True
-
-
-@njit(cache=True)
-def _unit_cross_product(J: np.ndarray) -> tuple[np.ndarray, bool]:
-    """z/|z| for the generalized cross product z of J (n−1, n) (`nullspace.
-    generalized_cross_product`), and False where J has lost rank (|z| ≤ 1e-12 of Hadamard's
-    bound).
-
-    By a Householder QR of Jᵀ = Q R (n−1 reflections) rather than n determinants: q, the
-    last column of Q, spans null(J), and det([J; qᵀ]) = (−1)^(n−1) Π R_kk. Expanding that
-    determinant along its last row gives (−1)^(n−1) q·z, so q·z = Π R_kk: z/|z| is q times
-    the sign of Π R_kk, and |z| = |Π R_kk|.
-    """
-    m, n = J.shape
-    A = np.empty((n, m))
-    for i in range(m):
-        for j in range(n):
-            A[j, i] = J[i, j]
-    reflectors = np.zeros((n, m))
-    scales = np.zeros(m)
-    product = 1.0
-    for k in range(m):
-        norm = 0.0
-        for i in range(k, n):
-            norm += A[i, k] * A[i, k]
-        norm = np.sqrt(norm)
-        if norm == 0.0:
-            return np.zeros(n), False
-        diagonal = -norm if A[k, k] >= 0.0 else norm  # R_kk, of the sign that avoids cancellation
-        for i in range(k, n):
-            reflectors[i, k] = A[i, k]
-        reflectors[k, k] -= diagonal
-        length_sq = 0.0
-        for i in range(k, n):
-            length_sq += reflectors[i, k] * reflectors[i, k]
-        scales[k] = 2.0 / length_sq
-        for j in range(k + 1, m):
-            projection = 0.0
-            for i in range(k, n):
-                projection += reflectors[i, k] * A[i, j]
-            projection *= scales[k]
-            for i in range(k, n):
-                A[i, j] -= projection * reflectors[i, k]
-        product *= diagonal
-    q = np.zeros(n)
-    q[n - 1] = 1.0
-    for k in range(m - 1, -1, -1):  # q = H_1 ⋯ H_(n−1) e_n
-        projection = 0.0
-        for i in range(k, n):
-            projection += reflectors[i, k] * q[i]
-        projection *= scales[k]
-        for i in range(k, n):
-            q[i] -= projection * reflectors[i, k]
-    bound = 1.0
-    for row in range(m):
-        squared = 0.0
-        for j in range(n):
-            squared += J[row, j] * J[row, j]
-        bound *= np.sqrt(squared)
-    if product < 0.0:
-        for i in range(n):
-            q[i] = -q[i]
-    return q, abs(product) > 1e-12 * bound
-
-
-@njit(cache=True)
 def _null_vector_and_inverse(J: np.ndarray, B: np.ndarray):
     """(z, z# = zᵀB/Λ, Λ = zᵀ B z, full rank) at one point (`nullspace.
     nullspace_inverse_and_inertia` for r = 1)."""
-    z, full_rank = _unit_cross_product(J)
-    Bz = _matvec(B, z)
-    inertia = _dot(Bz, z)
+    z, full_rank = unit_cross_product(J)
+    Bz = matvec(B, z)
+    inertia = dot(Bz, z)
     return z, Bz / inertia, inertia, full_rank
-
-
-@njit(cache=True)
-def _orientation_error(R_WEd: np.ndarray, R_WE: np.ndarray) -> np.ndarray:
-    """e_o = 2 ε of R_d R_eᵀ's unit quaternion (η, ε) with η ≥ 0 (`orientation.
-    orientation_error`), by the branch on the largest of the trace and the diagonal that
-    Drake's RotationMatrix::ToQuaternion takes."""
-    M = _matmul(R_WEd, R_WE.T)
-    trace = M[0, 0] + M[1, 1] + M[2, 2]
-    if trace >= M[0, 0] and trace >= M[1, 1] and trace >= M[2, 2]:
-        w, x, y, z = 1.0 + trace, M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]
-    elif M[0, 0] >= M[1, 1] and M[0, 0] >= M[2, 2]:
-        w, x, y, z = (M[2, 1] - M[1, 2], 1.0 - (trace - 2.0 * M[0, 0]), M[0, 1] + M[1, 0],
-                      M[0, 2] + M[2, 0])
-    elif M[1, 1] >= M[2, 2]:
-        w, x, y, z = (M[0, 2] - M[2, 0], M[0, 1] + M[1, 0], 1.0 - (trace - 2.0 * M[1, 1]),
-                      M[1, 2] + M[2, 1])
-    else:
-        w, x, y, z = (M[1, 0] - M[0, 1], M[0, 2] + M[2, 0], M[1, 2] + M[2, 1],
-                      1.0 - (trace - 2.0 * M[2, 2]))
-    scale = (-2.0 if w < 0.0 else 2.0) / np.sqrt(w * w + x * x + y * y + z * z)
-    return np.array((x * scale, y * scale, z * scale))
 
 
 def kernel_constants(n: int, m: int, diagonal: dict[str, np.ndarray], estimator: str,
@@ -285,18 +122,18 @@ def _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, 
     limit_table = constants[4:11, :n]
     D_nu, estimator, threshold = constants[11, 0], int(constants[11, 1]), constants[11, 2]
     margin, stiffness = constants[11, 3], constants[11, 4]
-    B_inverse, positive = _spd_inverse(B)
+    B_inverse, positive = spd_inverse(B)
     empty = np.empty(0)
     if not positive:
         return False, empty, 0.0, np.inf, 0.0, True
-    Binv_Jt = _matmul(B_inverse, J.T)
-    inverse_inertia = _matmul(J, Binv_Jt)
+    Binv_Jt = matmul(B_inverse, J.T)
+    inverse_inertia = matmul(J, Binv_Jt)
     sigma = np.inf
     if threshold > 0.0:
         sigma = np.sqrt(max(np.linalg.eigvalsh(inverse_inertia)[0], 0.0))
     if not sigma >= threshold:
         return False, empty, 0.0, sigma, 0.0, True
-    task_inertia, positive = _spd_inverse(inverse_inertia)
+    task_inertia, positive = spd_inverse(inverse_inertia)
     z, z_sharp, inertia, full_rank = _null_vector_and_inverse(J, B)
     _, z_sharp_plus, _, plus_rank = _null_vector_and_inverse(J_points[0], B_points[0])
     _, z_sharp_minus, _, minus_rank = _null_vector_and_inverse(J_points[1], B_points[1])
@@ -309,7 +146,7 @@ def _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, 
         z_sharp_dot[i] = (z_sharp_plus[i] - z_sharp_minus[i]) * factor
         for j in range(n):
             B_dot[i, j] = (B_points[0, i, j] - B_points[1, i, j]) * factor
-    nu = _dot(z_sharp, v)
+    nu = dot(z_sharp, v)
 
     # The outputs [τ before the limits; estimator rate; γ; e_t; e_v], filled in place.
     outputs = np.empty(3 * n + 2 * m)
@@ -318,17 +155,17 @@ def _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, 
     for i in range(3):
         e_t[i] = X_WEd[i, 3] - X_WE[i, 3]
     if m == 6:
-        e_t[3:] = _orientation_error(X_WEd[:, :3], X_WE[:, :3])
+        e_t[3:] = orientation_error(X_WEd[:, :3], X_WE[:, :3])
     if estimator == 0:
-        B_v = _matvec(B, v)
+        B_v = matvec(B, v)
         for i in range(n):
             gamma[i] = estimator_state[i] + K_I[i] * B_v[i]
     elif estimator == 3:
         gamma[:] = 0.0
     else:
         gamma[:] = estimator_state
-    J_sharp = _matmul(Binv_Jt, task_inertia)
-    J_v, J_Binv_gamma = _matvec(J, v), _matvec(J, _matvec(B_inverse, gamma))
+    J_sharp = matmul(Binv_Jt, task_inertia)
+    J_v, J_Binv_gamma = matvec(J, v), matvec(J, matvec(B_inverse, gamma))
     u_v_minus_bias = np.empty(m)  # u_v − J̇ q̇
     for i in range(m):
         e_v[i] = v_d[i] - J_v[i]
@@ -336,7 +173,7 @@ def _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, 
         u_v_minus_bias[i] = u_v - Jdot_v[i]
 
     # μ_ν = zᵀ C z − Λ_ν ż# z with zᵀ C z = ½ zᵀ Ḃ z (nullspace.nullspace_coriolis).
-    mu_nu = 0.5 * _dot(z, _matvec(B_dot, z)) - inertia * _dot(z_sharp_dot, z)
+    mu_nu = 0.5 * dot(z, matvec(B_dot, z)) - inertia * dot(z_sharp_dot, z)
     e_nu = -nu
     posture = np.empty(n)
     for i in range(n):
@@ -352,17 +189,17 @@ def _r1_law(B, Cv, g, J, Jdot_v, B_points, J_points, factor, q, v, X_WEd, X_WE, 
         tau_jl = stiffness * (np.maximum(0.0, margin - (q - limit_table[2]))
                               - np.maximum(0.0, margin - (limit_table[3] - q)))
         posture = posture + tau_jl
-        through = np.max(np.abs(_matvec(B, z * (_dot(z, tau_jl) / inertia))))
-    impedance = mu_nu * e_nu + D_nu * e_nu + _dot(z, posture)
+        through = np.max(np.abs(matvec(B, z * (dot(z, tau_jl) / inertia))))
+    impedance = mu_nu * e_nu + D_nu * e_nu + dot(z, posture)
     u_nu = impedance / inertia
 
-    null_rate = u_nu - _dot(z_sharp_dot, v)
-    u_q = _matvec(J_sharp, u_v_minus_bias)
+    null_rate = u_nu - dot(z_sharp_dot, v)
+    u_q = matvec(J_sharp, u_v_minus_bias)
     for i in range(n):
         u_q[i] = u_q[i] + z[i] * null_rate
-    B_u_q = _matvec(B, u_q)
-    cross_term = _matvec(B_inverse, _transposed_matvec(J, e_v))
-    B_dot_v = _matvec(B_dot, v) if estimator == 0 else B_u_q
+    B_u_q = matvec(B, u_q)
+    cross_term = matvec(B_inverse, transposed_matvec(J, e_v))
+    B_dot_v = matvec(B_dot, v) if estimator == 0 else B_u_q
     for i in range(n):
         tau[i] = B_u_q[i] + Cv[i] + g[i]
         cross = cross_term[i] / K_gamma[i]
@@ -405,7 +242,7 @@ def r1_law_kernel_on_tree(table, derivative_step, q, v, X_WEd, v_d, a_d, q_d, es
     n, m = q.size, v_d.size
     B, Cv, g, J, Jdot_v, X_WE = terms_at(table, q, v)
     B_points, J_points = np.empty((2, n, n)), np.empty((2, 6, n))
-    speed = np.sqrt(_dot(v, v))
+    speed = np.sqrt(dot(v, v))
     factor = 0.0
     if speed == 0.0:
         B_points[0], B_points[1] = B, B
