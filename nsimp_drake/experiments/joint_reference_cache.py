@@ -1,8 +1,8 @@
 """Differential-IK joint references, cached across runs and processes: the joint-space
 baselines' reference, and the path every run's pre-simulation check samples.
 
-`make_joint_reference` integrates the differential IK along the whole task (about 8 s for
-the 25.5 s seed benchmark); every joint-space run of a comparison needs one, and every
+`make_joint_reference` integrates the differential IK along the whole task (1.3 s compiled,
+8 s in numpy, for the 25.5 s seed benchmark); every joint-space run of a comparison needs one, and every
 run's path check samples one. The result depends only on what the key below holds, so it
 is computed once and kept:
 
