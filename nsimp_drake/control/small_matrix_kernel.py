@@ -2,8 +2,9 @@
 
 On the sizes of an arm's model (7 × 7 and less) these loops take a fraction of the time of
 numba's BLAS and LAPACK calls, and sum their products in a fixed order. `law_kernel` and
-`differential_ik_kernel` share them; each mirrors a numpy formula of `control`, named in
-its docstring.
+`differential_ik_kernel` share them. `unit_cross_product` and `orientation_error` are the
+compiled forms of `nullspace.generalized_cross_product` (normalized) and
+`orientation.orientation_error`; their docstrings say how.
 """
 
 from __future__ import annotations
