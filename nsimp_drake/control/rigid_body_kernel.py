@@ -49,10 +49,9 @@ from numba import float64, njit, types
 ANY_VECTOR, ANY_MATRIX, ANY_STACK = (types.Array(float64, dimensions, "A", readonly=True)
                                      for dimensions in (1, 2, 3))
 
-__all__ = ["ANY_MATRIX", "ANY_STACK", "ANY_VECTOR", "TABLE_COLUMNS", "fill_terms", "kinematics",
-           "mass_matrix_and_jacobian_at", "pose_of_E",
-           "terms_at", "tree_mass_matrices_jacobians_and_poses", "tree_mass_matrix_and_jacobian",
-           "tree_position_of_E", "tree_terms"]
+__all__ = ["ANY_MATRIX", "ANY_STACK", "ANY_VECTOR", "TABLE_COLUMNS", "fill_terms",
+           "mass_matrix_and_jacobian_at", "terms_at", "tree_mass_matrices_jacobians_and_poses",
+           "tree_mass_matrix_and_jacobian", "tree_position_of_E", "tree_terms"]
 
 TABLE_COLUMNS = 31
 
@@ -65,7 +64,7 @@ def _cross_into(out, a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True)
-def kinematics(table, q):
+def _kinematics(table, q):
     """Per body in W: rotation R (count, 3, 3), origin x, joint axis z, centre of mass c
     (count, 3) and rotational inertia about it I (count, 3, 3)."""
     count = table.shape[0] - 1
@@ -117,7 +116,7 @@ def kinematics(table, q):
 
 
 @njit(cache=True)
-def pose_of_E(table, R, x, X_WE):
+def _pose_of_E(table, R, x, X_WE):
     """Fills X_WE [R | p] (3, 4) [m] from the bodies' rotations R and origins x."""
     last = table[table.shape[0] - 1]
     body_E = int(last[0])
@@ -135,8 +134,8 @@ def fill_terms(table, q, v, with_velocity, B, Cv, g, J, Jdot_v, X_WE):
     (q, v [rad/s]) (module docstring)."""
     count = table.shape[0] - 1
     n = q.size
-    R, x, z, c, I = kinematics(table, q)
-    pose_of_E(table, R, x, X_WE)
+    R, x, z, c, I = _kinematics(table, q)
+    _pose_of_E(table, R, x, X_WE)
     last = table[count]
     body_E = int(last[0])
 
@@ -269,9 +268,9 @@ def tree_mass_matrices_jacobians_and_poses(table, points):
 @njit((ANY_MATRIX, ANY_VECTOR), cache=True)
 def tree_position_of_E(table, q):
     """p_WE (3,) [m] at q [rad]."""
-    R, x, _, _, _ = kinematics(table, q)
+    R, x, _, _, _ = _kinematics(table, q)
     X_WE = np.empty((3, 4))
-    pose_of_E(table, R, x, X_WE)
+    _pose_of_E(table, R, x, X_WE)
     return X_WE[:, 3].copy()
 
 

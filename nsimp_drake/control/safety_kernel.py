@@ -11,14 +11,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import float64, njit
 
 from nsimp_drake.control.rigid_body_kernel import (
     ANY_MATRIX as _MATRIX,
     ANY_VECTOR as _VECTOR,
-    kinematics,
-    pose_of_E,
+    tree_position_of_E,
 )
 
 __all__ = ["clearly_safe"]
@@ -40,11 +38,9 @@ def clearly_safe(table, centre, half, x, tau, tau_ext, p_WE_desired, max_positio
     for i in range(tau_ext.size):
         if not abs(tau_ext[i] - centre[3 * n + i]) <= half[3 * n + i]:
             return False
-    R, origins, _, _, _ = kinematics(table, x[:n])
-    X_WE = np.empty((3, 4))
-    pose_of_E(table, R, origins, X_WE)
+    p_WE = tree_position_of_E(table, x[:n])
     squared = 0.0
     for i in range(3):
-        offset = p_WE_desired[i] - X_WE[i, 3]
+        offset = p_WE_desired[i] - p_WE[i]
         squared += offset * offset
     return math.sqrt(squared) <= max_position_error_m
