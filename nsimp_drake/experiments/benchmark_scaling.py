@@ -21,6 +21,7 @@ from nsimp_drake.control.law import NullSpaceImpedanceLaw, TaskReference
 from nsimp_drake.control.nullspace import NullSpaceBasis
 from nsimp_drake.experiments.benchmark import CLOCKS, percentiles, time_kinds
 from nsimp_drake.experiments.benchmark_recording import LawInput
+from nsimp_drake.experiments.benchmark_ticks import law_timer
 
 __all__ = ["SCALING_JOINTS", "chain_law_inputs", "scaling_benchmark"]
 
@@ -57,9 +58,7 @@ def scaling_benchmark(joints=SCALING_JOINTS, states: int = 200, rounds: int = 3,
     Each round times every chain in turn, so that a burst of load elsewhere hits all alike.
     """
     laws = {n: chain_law_inputs(n, states) for n in joints}
-    timers = {n: (lambda now, law=law, inputs=inputs:
-                  [_timed(now, x.fresh_copy(), law) for x in inputs])
-              for n, (law, inputs) in laws.items()}
+    timers = {n: law_timer(law, inputs) for n, (law, inputs) in laws.items()}
     samples = time_kinds(timers, rounds, CLOCKS[clock])
     rows = []
     for n in joints:
@@ -79,9 +78,3 @@ def _slope(rows: list[dict]) -> float:
     return float(np.polyfit(np.log([row["n"] for row in rows]),
                             np.log([row["median_us"] for row in rows]), 1)[0])
 
-
-def _timed(now, x: LawInput, law: NullSpaceImpedanceLaw) -> int:
-    arguments = x.arguments()
-    start = now()
-    law.evaluate(*arguments)
-    return now() - start

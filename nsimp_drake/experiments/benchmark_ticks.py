@@ -59,7 +59,7 @@ from nsimp_drake.experiments.benchmark_recording import LawInput, Recording
 from nsimp_drake.experiments.diagram import LOGGED_CONTROLLER_OUTPUTS
 from nsimp_drake.tasks.pose_trajectory_source import PoseTrajectorySource
 
-__all__ = ["TICK_KINDS", "make_timers"]
+__all__ = ["TICK_KINDS", "law_timer", "make_timers"]
 
 TICK_KINDS = ("law", "leaf", "drake_inverse_dynamics", "leaf_with_sources",
               "joint_inverse_dynamics_diagram", "floor", "inverse_dynamics_floor")
@@ -72,8 +72,7 @@ def make_timers(recording: Recording) -> dict[str, Timer]:
     """{kind: timer} for every kind of `TICK_KINDS`; `timer(now)` is one pass [ns per state]."""
     law, inputs = recording.controller.law, recording.inputs
     reference = _joint_reference_through(inputs)
-    return {"law": lambda now: [_timed(now, law.evaluate, *x.fresh_copy().arguments())
-                                for x in inputs],
+    return {"law": law_timer(law, inputs),
             "leaf": _leaf_timer(recording.controller, inputs),
             "drake_inverse_dynamics": _drake_timer(law.dynamics.plant, inputs, reference),
             "leaf_with_sources": _leaf_with_sources_timer(recording),
@@ -81,6 +80,12 @@ def make_timers(recording: Recording) -> dict[str, Timer]:
                                                                    reference),
             "floor": _floor_timer(law, inputs),
             "inverse_dynamics_floor": _inverse_dynamics_floor_timer(law.dynamics.plant, inputs)}
+
+
+def law_timer(law, inputs: list[LawInput]) -> Timer:
+    """The `law` kind's timer: `law.evaluate` on each input, its arguments freshly copied
+    (`LawInput.fresh_copy`) before the clock starts."""
+    return lambda now: [_timed(now, law.evaluate, *x.fresh_copy().arguments()) for x in inputs]
 
 
 def _timed(now, function, *args) -> int:
